@@ -1,0 +1,5 @@
+import sys
+
+from pipeline.build.cli import main
+
+sys.exit(main())

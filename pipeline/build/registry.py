@@ -1,0 +1,131 @@
+"""The figure registry: `@figure(...)` marks a scene function; `discover()` finds them all.
+
+A figure is a function of its step (0-based) returning a `Stage`.  Ids look like
+`part1/euler_axis`; a figure with `steps=k` is the same scene at k parameter values,
+as the tutorial's repeated slides are.
+"""
+
+from __future__ import annotations
+
+import difflib
+import fnmatch
+import hashlib
+import importlib
+import inspect
+import re
+import sys
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+_ID = re.compile(r"^part[1-9]/[a-z][a-z0-9_]*$")
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    id: str
+    title: str
+    steps: int
+    func: Callable
+    module: str
+    source_file: str
+
+    def stage(self, step: int):
+        """Build the Stage of one step (0-based), checking what the scene returned."""
+        from pipeline.stage import Stage
+
+        if not 0 <= step < self.steps:
+            raise ValueError(f"{self.id} has steps 0..{self.steps - 1}, not {step}")
+        takes_step = bool(inspect.signature(self.func).parameters)
+        out = self.func(step) if takes_step else self.func()
+        if not isinstance(out, Stage):
+            raise TypeError(f"{self.id}: the scene function must return a Stage, got {type(out).__name__}")
+        return out
+
+    def source_digest(self) -> str:
+        """Hash of the scene module's source (an edit to it re-renders this figure)."""
+        return hashlib.sha256(Path(self.source_file).read_bytes()).hexdigest()
+
+
+@dataclass
+class Registry:
+    figures: dict[str, FigureSpec] = field(default_factory=dict)
+    import_errors: dict[str, str] = field(default_factory=dict)  # module -> traceback
+
+    def add(self, spec: FigureSpec) -> None:
+        old = self.figures.get(spec.id)
+        if old is not None and old.module != spec.module:
+            raise ValueError(f"figure id {spec.id!r} is defined twice: in {old.module} and {spec.module}")
+        self.figures[spec.id] = spec
+
+    def select(self, patterns: list[str] | None) -> list[FigureSpec]:
+        """Figures matching ids or glob patterns (all when none); unknown ids raise with close matches."""
+        if not patterns:
+            return [self.figures[k] for k in sorted(self.figures)]
+        chosen: dict[str, FigureSpec] = {}
+        for pat in patterns:
+            hits = [k for k in self.figures if fnmatch.fnmatchcase(k, pat)]
+            if not hits:
+                close = difflib.get_close_matches(pat, self.figures.keys(), n=5, cutoff=0.5)
+                hint = f"; did you mean: {', '.join(close)}?" if close else "; run `python -m pipeline list`"
+                raise UnknownFigure(f"unknown figure {pat!r}{hint}")
+            for k in sorted(hits):
+                chosen[k] = self.figures[k]
+        return list(chosen.values())
+
+
+class UnknownFigure(LookupError):
+    pass
+
+
+REGISTRY = Registry()
+
+
+def figure(id: str, title: str, steps: int = 1):
+    """Register a scene function as a figure.
+
+    id:    "partN/name" (lower case, digits, underscores).
+    title: shown on the image and in the deck.
+    steps: how many parameter values the figure is shown at; the function gets the
+           0-based step (a function with no parameters is allowed when steps == 1).
+    """
+    if not _ID.match(id):
+        raise ValueError(f"figure id {id!r} must look like 'part1/name' (lower case, digits, underscores)")
+    if not isinstance(steps, int) or steps < 1:
+        raise ValueError(f"figure {id!r}: steps must be a positive integer, got {steps!r}")
+    if not title:
+        raise ValueError(f"figure {id!r} needs a title")
+
+    def register(func):
+        if steps > 1 and not inspect.signature(func).parameters:
+            raise TypeError(f"figure {id!r} has {steps} steps, so its function must take the step")
+        REGISTRY.add(
+            FigureSpec(id, title, steps, func, func.__module__, inspect.getsourcefile(func) or "")
+        )
+        return func
+
+    return register
+
+
+def discover(root: Path | None = None) -> Registry:
+    """Import every `scenes/partN/*.py` (not starting with '_') and return the registry.
+
+    A module that fails to import is recorded in `import_errors` with its traceback;
+    the other modules still load.
+    """
+    root = Path(root) if root is not None else Path(__file__).resolve().parents[2]
+    if str(root) not in sys.path:
+        sys.path.insert(0, str(root))
+    for path in sorted((root / "scenes").glob("part*/*.py")):
+        if path.name.startswith("_"):
+            continue
+        name = f"scenes.{path.parent.name}.{path.stem}"
+        if name in sys.modules:
+            continue
+        try:
+            importlib.import_module(name)
+        except Exception:
+            sys.modules.pop(name, None)
+            REGISTRY.import_errors[name] = traceback.format_exc()
+    return REGISTRY

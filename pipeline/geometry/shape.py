@@ -1,0 +1,85 @@
+"""`Shape`: a triangle mesh plus how it looks; the unit every geometry builder returns."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import trimesh
+
+from pipeline.palette import Material, material
+
+
+@dataclass(frozen=True, eq=False)
+class Shape:
+    """A mesh with a material, ready for a Stage.
+
+    mesh:     a trimesh.Trimesh; vertices may be split along creases (cone rims, caps)
+              so that smooth vertex normals shade correctly.
+    material: a palette name ("T", "frenet", "glass", ...) or a Material.
+    normals:  (n, 3) per-vertex unit normals; None means trimesh's smooth normals.
+    colours:  (n, 3) per-vertex linear RGB multiplying nothing: it replaces the
+              material colour (used for hemisphere colouring along a curve).
+    name:     for debugging and error messages.
+    """
+
+    mesh: trimesh.Trimesh
+    material: Material | str = "curve"
+    normals: np.ndarray | None = None
+    colours: np.ndarray | None = None
+    name: str = ""
+    _resolved: Material = field(init=False, repr=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "_resolved", material(self.material))
+        n = len(self.mesh.vertices)
+        if n == 0 or len(self.mesh.faces) == 0:
+            raise ValueError(f"shape {self.name!r} has an empty mesh")
+        for attr in ("normals", "colours"):
+            arr = getattr(self, attr)
+            if arr is not None:
+                arr = np.asarray(arr, dtype=np.float64)
+                if arr.shape != (n, 3):
+                    raise ValueError(
+                        f"shape {self.name!r}: {attr} must have shape ({n}, 3), got {arr.shape}"
+                    )
+                object.__setattr__(self, attr, arr)
+
+    @property
+    def look(self) -> Material:
+        """The resolved Material."""
+        return self._resolved
+
+    def vertex_normals(self) -> np.ndarray:
+        """(n, 3) unit normals used for shading."""
+        if self.normals is not None:
+            return self.normals
+        return np.asarray(self.mesh.vertex_normals)
+
+    def transformed(self, matrix: np.ndarray) -> Shape:
+        """The same shape moved by a 4x4 rigid (or uniformly scaled) transform."""
+        m = np.asarray(matrix, dtype=np.float64)
+        mesh = self.mesh.copy()
+        mesh.apply_transform(m)
+        normals = None
+        if self.normals is not None:
+            normals = self.normals @ m[:3, :3].T
+            normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        return Shape(mesh, self.material, normals, self.colours, self.name)
+
+
+def flatten(objects) -> list[Shape]:
+    """Nested lists/tuples of Shapes (a triad is a list of arrows) -> a flat list."""
+    out: list[Shape] = []
+    stack = [objects]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, Shape):
+            out.append(item)
+        elif isinstance(item, (list, tuple)):
+            stack.extend(reversed(item))
+        elif item is None:
+            continue
+        else:
+            raise TypeError(f"a stage object must be a Shape (or a list of them), got {type(item).__name__}")
+    return out

@@ -1,0 +1,191 @@
+"""What a figure shows: objects, labels, a camera.  Pure data; the pipeline does the rest.
+
+Camera convention (matches Mitsuba's `perspective` sensor with `fov_axis="x"` and
+`look_at(origin, target, up)`): the image x axis points right, y down; `fov` is the
+horizontal field of view in degrees; a point p projects to
+
+    u = W/2 + f * (p·right)/(p·forward),   v = H/2 - f * (p·up)/(p·forward),
+    f = (W/2) / tan(fov/2),
+
+with p taken relative to the camera origin.  World is right-handed, z up.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from pipeline.geometry.shape import Shape, flatten
+
+
+def _vec3(x, what: str) -> np.ndarray:
+    a = np.asarray(x, dtype=np.float64)
+    if a.shape == ():
+        a = np.full(3, float(a))
+    if a.shape != (3,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{what} must be a finite 3-vector, got {x!r}")
+    return a
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A pinhole camera aimed at `target` from `origin`.
+
+    Build it with `Camera.looking_at(...)` (orbit angles) or directly with an origin.
+    `origin=None` means "fit": the pipeline places the camera along `direction` at the
+    distance where every object fits in the frame with `margin` to spare.
+    """
+
+    target: tuple = (0.0, 0.0, 0.0)
+    origin: tuple | None = None
+    direction: tuple = (1.0, 0.0, 0.0)  # from target towards the camera, used when fitting
+    up: tuple = (0.0, 0.0, 1.0)
+    fov: float = 30.0
+    margin: float = 1.08
+
+    @staticmethod
+    def looking_at(
+        target=0.0,
+        azimuth: float = 35.0,
+        elevation: float = 25.0,
+        distance: float | None = None,
+        fov: float = 30.0,
+        margin: float = 1.08,
+    ) -> Camera:
+        """Orbit camera: azimuth from +x towards +y and elevation above the xy plane, in degrees.
+
+        distance=None fits the subject.  Straight down (|elevation| near 90) keeps +y up
+        in the image for azimuth -90.
+        """
+        t = _vec3(target, "camera target")
+        az, el = np.radians(azimuth), np.radians(elevation)
+        d = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+        up = np.array([0.0, 0.0, 1.0])
+        if abs(d[2]) > 0.999:
+            up = np.array([-np.cos(az), -np.sin(az), 0.0])
+        if not 1.0 <= fov <= 150.0:
+            raise ValueError(f"fov must be in [1, 150] degrees, got {fov}")
+        origin = None if distance is None else tuple(t + float(distance) * d)
+        return Camera(tuple(t), origin, tuple(d), tuple(up), float(fov), float(margin))
+
+    def fitted(self, lo: np.ndarray, hi: np.ndarray, aspect: float) -> Camera:
+        """The camera with an origin: unchanged if it has one, else placed to fit the box [lo, hi]."""
+        if self.origin is not None:
+            return self
+        t = np.asarray(self.target, dtype=np.float64)
+        d = np.asarray(self.direction, dtype=np.float64)
+        d = d / np.linalg.norm(d)
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        half_x = np.radians(self.fov) / 2
+        half_y = np.arctan(np.tan(half_x) / aspect)
+        fwd = -d
+        right, up = _basis(fwd, np.asarray(self.up, dtype=np.float64))
+        # Smallest distance at which every corner projects inside the (margin-shrunk) frame.
+        rel = corners - t
+        x, y, z = rel @ right, rel @ up, rel @ fwd
+        tx, ty = np.tan(half_x) / self.margin, np.tan(half_y) / self.margin
+        dist = max(np.max(np.abs(x) / tx - z), np.max(np.abs(y) / ty - z), 1e-3)
+        dist = max(dist, float(np.max(np.linalg.norm(rel, axis=1))) * 1.05)
+        return replace(self, origin=tuple(t + dist * d))
+
+    def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(right, up, forward) unit vectors of a placed camera."""
+        if self.origin is None:
+            raise ValueError("camera has no origin yet; call fitted() first")
+        fwd = np.asarray(self.target, float) - np.asarray(self.origin, float)
+        norm = np.linalg.norm(fwd)
+        if norm < 1e-12:
+            raise ValueError("camera origin equals its target")
+        fwd = fwd / norm
+        right, up = _basis(fwd, np.asarray(self.up, dtype=np.float64))
+        return right, up, fwd
+
+    def project(self, points, width: int, height: int) -> np.ndarray:
+        """(n, 3) world points -> (n, 3) pixel (u, v, depth); depth <= 0 means behind the camera."""
+        p = np.atleast_2d(np.asarray(points, dtype=np.float64))
+        right, up, fwd = self.basis()
+        rel = p - np.asarray(self.origin, float)
+        z = rel @ fwd
+        f = (width / 2) / np.tan(np.radians(self.fov) / 2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = width / 2 + f * (rel @ right) / z
+            v = height / 2 - f * (rel @ up) / z
+        return np.stack([u, v, z], axis=-1)
+
+
+def _basis(fwd: np.ndarray, up_hint: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    right = np.cross(fwd, up_hint)
+    n = np.linalg.norm(right)
+    if n < 1e-9:
+        raise ValueError("camera up vector is parallel to the viewing direction")
+    right /= n
+    return right, np.cross(right, fwd)
+
+
+@dataclass(frozen=True)
+class Label:
+    """Text anchored at a 3D point, drawn crisply on the image after rendering.
+
+    text:   plain text or matplotlib mathtext such as r"$\\hat{\\mathbf{T}}$".
+    at:     3D anchor point (world units).
+    colour: sRGB '#rrggbb' of the text.
+    size:   relative size; 1.0 is the deck's label size at any resolution.
+    offset: (dx, dy) shift in units of the label size (x right, y up).
+    """
+
+    text: str
+    at: tuple = (0.0, 0.0, 0.0)
+    colour: str = "#1a1a1a"
+    size: float = 1.0
+    offset: tuple = (0.0, 0.0)
+
+    def __post_init__(self):
+        object.__setattr__(self, "at", tuple(_vec3(self.at, f"label {self.text!r} position")))
+        if not self.text:
+            raise ValueError("a label needs text")
+        if self.size <= 0:
+            raise ValueError(f"label {self.text!r}: size must be positive")
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One image: what a scene function returns.
+
+    objects: Shapes (nested lists allowed); labels: Labels; camera: Camera.
+    caption: one line under the image for this step (e.g. "θ = 120°").
+    floor:   draw the studio floor under the objects.
+    """
+
+    objects: list = field(default_factory=list)
+    labels: list = field(default_factory=list)
+    camera: Camera = field(default_factory=Camera.looking_at)
+    caption: str = ""
+    floor: bool = True
+
+    def __post_init__(self):
+        shapes = flatten(self.objects)
+        if not shapes:
+            raise ValueError("a stage needs at least one object")
+        object.__setattr__(self, "objects", shapes)
+        labels = list(self.labels)
+        for lab in labels:
+            if not isinstance(lab, Label):
+                raise TypeError(f"stage labels must be Label objects, got {type(lab).__name__}")
+        object.__setattr__(self, "labels", labels)
+        if not isinstance(self.camera, Camera):
+            raise TypeError(f"stage camera must be a Camera, got {type(self.camera).__name__}")
+
+    @property
+    def shapes(self) -> list[Shape]:
+        return self.objects
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Axis-aligned bounds (lo, hi) of every object."""
+        lo = np.min([s.mesh.bounds[0] for s in self.objects], axis=0)
+        hi = np.max([s.mesh.bounds[1] for s in self.objects], axis=0)
+        return lo, hi
+
+    def placed_camera(self, aspect: float) -> Camera:
+        lo, hi = self.bounds()
+        return self.camera.fitted(lo, hi, aspect)

@@ -1,0 +1,38 @@
+"""Euler's theorem: every 3D frame is a spin by θ about one fixed axis n̂."""
+
+import numpy as np
+
+from pipeline.scene import Camera, Label, Stage, angle_arc, arc_midpoint, arrow, figure, quaternion, triad
+
+AXIS = np.array([1.0, 1.0, 2.0]) / np.sqrt(6.0)
+ANGLES = np.radians([40.0, 80.0, 120.0])
+
+
+def rotation(step):
+    return quaternion.from_axis_angle(AXIS, ANGLES[step])
+
+
+@figure("part1/euler_axis", title="Euler's theorem: one fixed axis n̂, one angle θ", steps=3)
+def euler_axis(step):
+    theta = ANGLES[step]
+    frame = quaternion.to_matrix(rotation(step))
+    start = np.cross(AXIS, [0.0, 0.0, 1.0])
+    start /= np.linalg.norm(start)
+    return Stage(
+        objects=[
+            triad(np.eye(3), style="ghost", length=1.0, radius=0.022),
+            triad(frame, length=1.0, radius=0.03),
+            arrow(-1.3 * AXIS, 1.55 * AXIS, radius=0.022, material="axis"),
+            angle_arc(AXIS, theta, radius=0.45, start=start, center=0.35 * AXIS),
+        ],
+        labels=[
+            Label(r"$\hat{\mathbf{n}}$", at=1.72 * AXIS, colour="#8a6a00"),
+            Label(r"$\theta$", at=arc_midpoint(AXIS, theta, radius=0.6, start=start, center=0.35 * AXIS),
+                  colour="#9c1046"),
+            Label(r"$\hat{\mathbf{T}}$", at=1.16 * frame[:, 0], colour="#a8200f"),
+            Label(r"$\hat{\mathbf{N}}$", at=1.16 * frame[:, 1], colour="#1d7a45"),
+            Label(r"$\hat{\mathbf{B}}$", at=1.16 * frame[:, 2], colour="#1f4f9e"),
+        ],
+        camera=Camera.looking_at(target=(0.1, 0.1, 0.45), azimuth=30, elevation=22),
+        caption=f"θ = {np.degrees(theta):.0f}° about n̂ = (1, 1, 2)/√6; grey: the identity frame",
+    )

@@ -1,0 +1,41 @@
+"""Some set of axes is the identity; any other frame is one rotation about n̂ applied to it."""
+
+import numpy as np
+
+from pipeline.scene import Camera, Label, Stage, angle_arc, arc_midpoint, arrow, figure, quaternion, triad
+
+AXIS = np.array([0.3, -0.5, 0.81])
+AXIS = AXIS / np.linalg.norm(AXIS)
+THETA = np.radians(135.0)
+LEFT, RIGHT = np.array([-1.5, 0.0, 0.0]), np.array([1.3, 0.0, 0.0])
+
+
+def frame():
+    return quaternion.to_matrix(quaternion.from_axis_angle(AXIS, THETA))
+
+
+@figure("part1/identity_frame", title="Choose the identity; every frame is one rotation about n̂ away")
+def identity_frame():
+    m = frame()
+    start = np.cross(AXIS, [1.0, 0.0, 0.0])
+    start /= np.linalg.norm(start)
+    names = (r"$\hat{\mathbf{x}}$", r"$\hat{\mathbf{y}}$", r"$\hat{\mathbf{z}}$")
+    colours = ("#a8200f", "#1d7a45", "#1f4f9e")
+    labels = [Label(n, at=LEFT + 1.15 * e, colour=c) for n, e, c in zip(names, np.eye(3), colours, strict=True)]
+    labels += [Label(r"$I$", at=LEFT + (-0.25, -0.25, -0.25)),
+               Label(r"$M = R(\theta,\hat{\mathbf{n}})$", at=RIGHT + 1.25 * m[:, 0] + (0, 0, 0.2)),
+               Label(r"$\hat{\mathbf{n}}$", at=RIGHT + 1.65 * AXIS, colour="#8a6a00"),
+               Label(r"$\theta$", at=arc_midpoint(AXIS, THETA, radius=0.62, start=start, center=RIGHT + 0.3 * AXIS),
+                     colour="#9c1046")]
+    return Stage(
+        objects=[
+            triad(np.eye(3), origin=LEFT, length=0.95),
+            triad(np.eye(3), origin=RIGHT, length=0.95, style="ghost", radius=0.02),
+            triad(m, origin=RIGHT, length=0.95),
+            arrow(RIGHT - 1.1 * AXIS, RIGHT + 1.45 * AXIS, radius=0.02, material="axis"),
+            angle_arc(AXIS, THETA, radius=0.45, start=start, center=RIGHT + 0.3 * AXIS),
+        ],
+        labels=labels,
+        camera=Camera.looking_at(target=(-0.1, 0, 0.35), azimuth=-70, elevation=20),
+        caption="θ = 135° about n̂: tr M = 1 + 2 cos θ, and M − Mᵀ points along n̂",
+    )
