@@ -1,0 +1,154 @@
+"""Spheres, shells, discs, circles and curves drawn on spheres.
+
+All results are closed solids with outward normals passed explicitly in
+``Shape.normals`` (radial for spheres, flat for the faces of a disc, with split
+vertices at the disc's rims); see ``pipeline.geometry.tubes`` for the common
+conventions.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+
+from pipeline.algebra.frames import as_curve
+from pipeline.geometry.glyphs import _basis, _unit, _vec3, marker, revolve
+from pipeline.geometry.shape import Shape
+from pipeline.geometry.tubes import _positive, curve_tube
+from pipeline.palette import Material
+
+__all__ = ["disc", "great_circle", "shell", "sphere", "sphere_curve", "torus"]
+
+
+def sphere(
+    center=(0.0, 0.0, 0.0),
+    radius: float = 1.0,
+    material: str | Material = "glass",
+    subdivisions: int = 4,
+    name: str = "sphere",
+) -> Shape:
+    """An icosphere (2562 vertices at subdivisions=4) with exact radial normals."""
+    return marker(center, radius, material, subdivisions, name=name)
+
+
+def shell(
+    center=(0.0, 0.0, 0.0),
+    radius: float = 1.0,
+    thickness: float = 0.01,
+    material: str | Material = "shell",
+    subdivisions: int = 4,
+    name: str = "shell",
+) -> Shape:
+    """A thin closed spherical shell: the outer sphere of ``radius`` plus an inner
+    sphere of ``radius - thickness`` facing inward (towards the centre), so the
+    solid between them has positive volume (two watertight components)."""
+    radius = _positive("radius", radius)
+    thickness = _positive("thickness", thickness)
+    if thickness >= radius:
+        raise ValueError(f"thickness ({thickness}) must be smaller than radius ({radius})")
+    outer = sphere(center, radius, material, subdivisions)
+    c = _vec3("center", center)
+    unit = outer.normals
+    k = len(unit)
+    verts = np.concatenate([outer.mesh.vertices, c + (radius - thickness) * unit])
+    faces = np.concatenate([outer.mesh.faces, outer.mesh.faces[:, ::-1] + k])
+    mesh = trimesh.Trimesh(verts, faces, process=False, validate=False)
+    return Shape(mesh, material, np.concatenate([unit, -unit]), None, name)
+
+
+def disc(
+    center=(0.0, 0.0, 0.0),
+    normal=(0.0, 0.0, 1.0),
+    radius: float = 1.0,
+    thickness: float = 0.01,
+    material: str | Material = "ghost",
+    sides: int = 96,
+    name: str = "disc",
+) -> Shape:
+    """A thin closed cylinder (a coin) centred on ``center``, faces perpendicular to
+    ``normal``, ``thickness`` thick; flat faces and rim have their own vertices."""
+    radius = _positive("radius", radius)
+    h = _positive("thickness", thickness) / 2
+    sections = [[(0.0, -h), (radius, -h)], [(radius, -h), (radius, h)], [(radius, h), (0.0, h)]]
+    return revolve(sections, center, normal, sides, material, name)
+
+
+def _circle(normal, radius, center, samples):
+    e1, e2, _ = _basis(_unit("normal", normal))
+    phi = 2 * np.pi * np.arange(samples) / samples
+    return _vec3("center", center) + radius * (np.cos(phi)[:, None] * e1 + np.sin(phi)[:, None] * e2)
+
+
+def great_circle(
+    normal=(0.0, 0.0, 1.0),
+    radius: float = 1.0,
+    center=(0.0, 0.0, 0.0),
+    tube_radius: float = 0.01,
+    material: str | Material = "curve",
+    samples: int = 256,
+    sides: int = 16,
+    name: str = "great_circle",
+) -> Shape:
+    """A closed thin tube along the circle of ``radius`` about ``center`` in the plane
+    perpendicular to ``normal`` (a great circle of the sphere of that radius),
+    running counter-clockwise about ``normal``."""
+    radius = _positive("radius", radius)
+    samples = int(samples)
+    if samples < 3:
+        raise ValueError(f"samples must be at least 3, got {samples}")
+    pts = _circle(normal, radius, center, samples)
+    return curve_tube(pts, tube_radius, closed=True, material=material, sides=sides, name=name)
+
+
+def sphere_curve(
+    points,
+    radius: float = 1.0,
+    lift: float = 1.002,
+    tube_radius: float = 0.012,
+    closed: bool = False,
+    material: str | Material = "curve",
+    colours=None,
+    center=(0.0, 0.0, 0.0),
+    sides: int = 16,
+    name: str = "sphere_curve",
+) -> Shape:
+    """A thin tube along a curve on the sphere of ``radius`` about ``center``.
+
+    Each point is pushed radially onto the sphere of ``radius·lift`` (lift
+    slightly above 1 keeps the tube from sinking into a drawn sphere), then
+    tubed twist-free (``curve_tube``).  Every vertex is within ``tube_radius`` of
+    that lifted sphere.  Pass points dense enough that chords follow the sphere.
+    """
+    radius = _positive("radius", radius)
+    lift = _positive("lift", lift)
+    c = _vec3("center", center)
+    p = np.asarray(points, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise ValueError(f"points must have shape (n, 3), got {p.shape}")
+    if not np.isfinite(p).all():
+        raise ValueError("points must be finite")
+    d = p - c
+    r = np.linalg.norm(d, axis=1)
+    if (r < 1e-12).any():
+        raise ValueError(f"point {int(np.argmax(r < 1e-12))} is at the sphere's centre: no direction")
+    on = as_curve(c + radius * lift * d / r[:, None], closed)
+    return curve_tube(on, tube_radius, closed, material, colours, sides=sides, name=name)
+
+
+def torus(
+    major_radius: float = 1.0,
+    minor_radius: float = 0.25,
+    center=(0.0, 0.0, 0.0),
+    normal=(0.0, 0.0, 1.0),
+    material: str | Material = "shell",
+    major_samples: int = 128,
+    minor_sides: int = 48,
+    name: str = "torus",
+) -> Shape:
+    """A torus of revolution about ``normal`` (closed, watertight, exact normals)."""
+    major_radius = _positive("major_radius", major_radius)
+    minor_radius = _positive("minor_radius", minor_radius)
+    if minor_radius >= major_radius:
+        raise ValueError("minor_radius must be smaller than major_radius")
+    pts = _circle(normal, major_radius, center, int(major_samples))
+    return curve_tube(pts, minor_radius, closed=True, material=material, sides=minor_sides, name=name)
