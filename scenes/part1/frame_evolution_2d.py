@@ -43,6 +43,6 @@ def frame_evolution_2d(step):
         marker(trail[-1], radius=0.07, material="north"),
     ]
     labels.append(Label(r"$(a,\,b)$", at=trail[-1] + 0.3 * (trail[-1] - c)))
-    turned = np.degrees(np.trapezoid(kappa(T[: i + 1]), T[: i + 1]))
+    turned = np.degrees(PATH.theta[i] - PATH.theta[0])
     return Stage(objects=objects, labels=labels, camera=top_camera(target=(0.3, 0, 0)),
                  caption=f"t = {T[i]:.1f}: the frame has turned {turned:.0f}°, (a, b) only {turned / 2:.0f}°")
