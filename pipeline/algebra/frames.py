@@ -11,20 +11,56 @@ polyline continues from ``points[-1]`` back to ``points[0]``; the first point is
 *not* repeated at the end (a repeated point is reported as a zero-length
 segment).
 
-This module starts with discrete parallel transport (the rotation-minimizing,
-"Bishop" framing); Frenet frames, the geodesic reference frame and optimal
-closed framings build on the same conventions.
+Framings (DESIGN.md §4, Part III), each also as quaternions:
+
+* discrete parallel transport (double reflection) of a polyline:
+  :func:`discrete_parallel_transport`, :func:`parallel_transport_framing`;
+* Frenet frames from derivatives, with an explicit rule at zero curvature:
+  :func:`frenet_frames`, :func:`frenet_framing`;
+* the frame ODEs as quaternion ODEs, integrated by a 4th-order Magnus method
+  (one quaternion exponential per step, so ``|q| = 1`` exactly):
+  :func:`frenet_ode` (``q' = (v/2) q (0, tau, 0, kappa)``) and
+  :func:`parallel_transport_ode` (``q' = (v/2) q (0, 0, -k2, k1)``), on top of
+  the generic :func:`integrate_rates`;
+* the geodesic reference frame :func:`geodesic_reference`.
+
+The functions returning a :class:`Framing` give ``Framing(q, frames)``: unit
+quaternions ``(n, 4)``, sign-continuous along the curve (``q_i . q_{i-1} >= 0``),
+and their matrices ``frames = R(q)`` ``(n, 3, 3)``.
+
+Angular velocities: a moving frame ``R(t)`` has the *body* angular velocity
+``omega`` with ``R' = R [omega]x``; its quaternion obeys ``q' = 1/2 q (0, omega)``
+(:func:`quaternion_frame_equation_matrix` is that equation as ``q' = A q``).
+The *world* angular velocity ``Omega = R omega`` gives ``q' = 1/2 (0, Omega) q``.
+Frenet: ``omega = v (tau, 0, kappa)``; parallel transport: ``omega = v (0, -k2, k1)``,
+equivalently ``Omega = T x dT/dt = x' x x'' / |x'|^2``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from . import quaternion as quat
+from .curves import KAPPA_TOL, Curve
+
 __all__ = [
+    "Framing",
+    "angular_velocity",
     "as_curve",
+    "bishop_curvatures",
     "closing_twist",
     "discrete_parallel_transport",
+    "framing_from_frames",
+    "frenet_frames",
+    "frenet_framing",
+    "frenet_ode",
+    "geodesic_reference",
+    "integrate_rates",
+    "parallel_transport_framing",
+    "parallel_transport_ode",
     "perpendicular",
+    "quaternion_frame_equation_matrix",
+    "tangent_fibre",
     "tangents",
     "twist_frames",
 ]
@@ -207,3 +243,461 @@ def closing_twist(points, frames) -> float:
     u2 = _unit_or_zero(t0 - _reflect(t_last, u1))
     carried = _reflect(_reflect(n_last, u1), u2)
     return float(np.arctan2(carried @ b0, carried @ n0))
+
+
+# ----------------------------------------------------------------------------------------------
+# framings as quaternions
+
+
+class Framing(tuple):
+    """A framing as sign-continuous unit quaternions ``q`` (n, 4) and matrices ``frames`` (n, 3, 3).
+
+    ``frames[i] == quaternion.to_matrix(q[i])``; columns T, N, B.  A named pair (unpacks as
+    ``q, frames = framing``), written by hand because this module imports numpy only.
+    """
+
+    __slots__ = ()
+    _fields = ("q", "frames")
+
+    def __new__(cls, q, frames):
+        return tuple.__new__(cls, (q, frames))
+
+    @property
+    def q(self) -> np.ndarray:
+        return self[0]
+
+    @property
+    def frames(self) -> np.ndarray:
+        return self[1]
+
+    def __repr__(self) -> str:
+        return f"Framing(q=<{np.shape(self[0])}>, frames=<{np.shape(self[1])}>)"
+
+
+def _check_frames(frames) -> np.ndarray:
+    f = np.asarray(frames, dtype=np.float64)
+    if f.ndim != 3 or f.shape[1:] != (3, 3):
+        raise ValueError(f"frames must have shape (n, 3, 3), got {f.shape}")
+    return f
+
+
+def framing_from_frames(frames) -> Framing:
+    """``Framing`` of rotation matrices ``frames`` (n, 3, 3): Shepperd quaternions made
+    sign-continuous (the first keeps ``q0 >= 0``).  Raises ValueError for non-rotations."""
+    f = _check_frames(frames)
+    q = quat.make_continuous(quat.from_matrix(f))
+    return Framing(q, f)
+
+
+def _framing_from_q(q) -> Framing:
+    q = quat.make_continuous(quat.normalize(q))
+    return Framing(q, quat.to_matrix(q))
+
+
+def parallel_transport_framing(points, closed: bool = False, initial_normal=None) -> Framing:
+    """:func:`discrete_parallel_transport` as a :class:`Framing` (quaternions and frames)."""
+    return framing_from_frames(discrete_parallel_transport(points, closed, initial_normal))
+
+
+def tangent_fibre(q, angles) -> np.ndarray:
+    """All frames with the same tangent: ``q (cos a/2, sin a/2, 0, 0)`` for each angle ``a``.
+
+    ``q`` (..., 4), ``angles`` (m,) -> (..., m, 4).  Right multiplication by a rotation about
+    the body x axis turns N and B about T, so every element has ``R(q) x̂ = T``: the great
+    circle of admissible frames over ``T`` (the Hopf fibre; a "sliding ring").
+    """
+    q = np.asarray(q, dtype=np.float64)
+    a = np.asarray(angles, dtype=np.float64)
+    if a.ndim != 1:
+        raise ValueError(f"angles must have shape (m,), got {a.shape}")
+    e = np.zeros((len(a), 4))
+    e[:, 0] = np.cos(0.5 * a)
+    e[:, 1] = np.sin(0.5 * a)
+    return quat.multiply(q[..., None, :], e)
+
+
+# ----------------------------------------------------------------------------------------------
+# quaternion frame equation and a Magnus integrator
+
+
+def quaternion_frame_equation_matrix(omega) -> np.ndarray:
+    """The 4x4 matrix ``A(omega)`` with ``q' = A q`` equivalent to ``q' = 1/2 q (0, omega)``.
+
+    ``omega`` (..., 3) is the body angular velocity (``R(q)' = R(q) [omega]x``); returns
+    (..., 4, 4)::
+
+        A = 1/2 [[ 0,  -w1, -w2, -w3],
+                 [ w1,  0,   w3, -w2],
+                 [ w2, -w3,  0,   w1],
+                 [ w3,  w2, -w1,  0 ]]
+
+    ``A`` is antisymmetric (so ``|q|`` is conserved) and ``A² = -|omega|²/4 I``: the "square
+    root" of the 3x3 frame equation ``R' = R [omega]x``.
+    """
+    w = np.asarray(omega, dtype=np.float64)
+    if w.ndim == 0 or w.shape[-1] != 3:
+        raise ValueError(f"omega must have shape (..., 3), got {w.shape}")
+    w1, w2, w3 = 0.5 * w[..., 0], 0.5 * w[..., 1], 0.5 * w[..., 2]
+    z = np.zeros_like(w1)
+    rows = [
+        [z, -w1, -w2, -w3],
+        [w1, z, w3, -w2],
+        [w2, -w3, z, w1],
+        [w3, w2, -w1, z],
+    ]
+    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+
+
+def _prefix_products(e: np.ndarray, right: bool) -> np.ndarray:
+    """Inclusive prefix products of quaternions ``e`` (m, 4), in log2(m) vectorized passes.
+
+    ``right=True``: ``P_k = e_0 e_1 ... e_k``; ``right=False``: ``P_k = e_k ... e_1 e_0``.
+    """
+    p = e.copy()
+    d = 1
+    while d < len(p):
+        if right:
+            p[d:] = quat.multiply(p[:-d], p[d:])
+        else:
+            p[d:] = quat.multiply(p[d:], p[:-d])
+        d *= 2
+    return p
+
+
+_GAUSS = (0.5 - np.sqrt(3.0) / 6.0, 0.5 + np.sqrt(3.0) / 6.0)
+
+
+def _check_times(t) -> np.ndarray:
+    t = np.asarray(t, dtype=np.float64)
+    if t.ndim != 1 or len(t) < 1:
+        raise ValueError(f"t must have shape (n,) with n >= 1, got {t.shape}")
+    if not np.isfinite(t).all():
+        raise ValueError("t must be finite")
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        raise ValueError(f"t must be strictly increasing (t[{int(np.argmax(dt <= 0)) + 1}] <= its predecessor)")
+    return t
+
+
+def _magnus_exponents(rate, t0, h, frame):
+    """Step quaternions ``exp(W_k)`` of the 4th-order Magnus method for steps ``[t0_k, t0_k + h_k]``."""
+    m = len(t0)
+    nodes = np.concatenate([t0 + _GAUSS[0] * h, t0 + _GAUSS[1] * h])
+    w = np.asarray(rate(nodes), dtype=np.float64)
+    if w.shape != (2 * m, 3):
+        raise ValueError(f"the rate function must return shape ({2 * m}, 3) for {2 * m} times, got {w.shape}")
+    if not np.isfinite(w).all():
+        i = int(np.argmax(~np.isfinite(w).all(axis=1)))
+        raise ValueError(f"the angular velocity is not finite at t = {nodes[i]}")
+    a1, a2 = 0.5 * w[:m], 0.5 * w[m:]
+    cross = np.cross(a1, a2) if frame == "body" else np.cross(a2, a1)
+    hh = h[:, None]
+    return quat.exp(0.5 * hh * (a1 + a2) + (np.sqrt(3.0) / 6.0) * hh**2 * cross)
+
+
+def integrate_rates(rate, t, q0, substeps: int = 8, frame: str = "body") -> np.ndarray:
+    """Integrate a frame's quaternion ODE from an angular velocity; returns ``q`` (n, 4) at ``t``.
+
+    ``frame="body"``: ``q' = 1/2 q (0, omega(t))`` (``R' = R [omega]x``);
+    ``frame="world"``: ``q' = 1/2 (0, omega(t)) q`` (``R' = [omega]x R``).
+    ``rate`` maps parameter values (m,) to angular velocities (m, 3); ``t`` (n,) strictly
+    increasing output times, ``q0`` (4,) the (normalized) value at ``t[0]``.
+
+    Each output interval is split into ``substeps`` equal steps of the 4th-order Magnus method
+    with two Gauss–Legendre nodes, ``q_{k+1} = q_k exp(W_k)`` (body) with
+    ``W = h/2 (a1 + a2) + sqrt(3)/6 h² a1 × a2``, ``a_i = omega(t_k + c_i h)/2`` (world:
+    ``exp(W) q_k``, cross product reversed).  Every step is an exact unit quaternion, so
+    ``|q| = 1`` to rounding; the global error is O(h⁴), and zero for a constant ``omega``.
+    The step products are formed by a vectorized prefix scan.  The result is sign-continuous
+    (it is a continuous solution).
+    """
+    if frame not in ("body", "world"):
+        raise ValueError(f"frame must be 'body' or 'world', got {frame!r}")
+    substeps = int(substeps)
+    if substeps < 1:
+        raise ValueError(f"substeps must be >= 1, got {substeps}")
+    t = _check_times(t)
+    q0 = quat.normalize(np.asarray(q0, dtype=np.float64))
+    if q0.shape != (4,):
+        raise ValueError(f"q0 must have shape (4,), got {q0.shape}")
+    out = np.empty((len(t), 4))
+    out[0] = q0
+    if len(t) == 1:
+        return out
+    frac = np.arange(substeps) / substeps
+    dt = np.diff(t)
+    starts = (t[:-1, None] + dt[:, None] * frac[None, :]).ravel()
+    h = np.repeat(dt / substeps, substeps)
+    e = _magnus_exponents(rate, starts, h, frame)
+    if frame == "body":
+        q = quat.multiply(q0, _prefix_products(e, right=True))
+    else:
+        q = quat.multiply(_prefix_products(e, right=False), q0)
+    out[1:] = q[substeps - 1 :: substeps]
+    return quat.normalize(out)
+
+
+def angular_velocity(q, t, frame: str = "body") -> np.ndarray:
+    """Angular velocity ``(n, 3)`` of a sampled sign-continuous quaternion curve ``q`` (n, 4).
+
+    ``body``: ``omega = 2 vec(q̄ q')``; ``world``: ``Omega = 2 vec(q' q̄)``, with ``q'`` from
+    second-order finite differences in ``t`` (n,) (``numpy.gradient``, second-order ends).
+    """
+    q = np.asarray(q, dtype=np.float64)
+    t = _check_times(t)
+    if q.shape != (len(t), 4) or len(t) < 3:
+        raise ValueError(f"q must have shape ({len(t)}, 4) with at least 3 samples, got {q.shape}")
+    dq = np.gradient(q, t, axis=0, edge_order=2)
+    if frame == "body":
+        return 2.0 * quat.multiply(quat.conjugate(q), dq)[:, 1:]
+    if frame == "world":
+        return 2.0 * quat.multiply(dq, quat.conjugate(q))[:, 1:]
+    raise ValueError(f"frame must be 'body' or 'world', got {frame!r}")
+
+
+# ----------------------------------------------------------------------------------------------
+# Frenet frames
+
+
+def _curve_derivs(curve, t):
+    if not isinstance(curve, Curve):
+        raise ValueError(f"need a Curve (pipeline.algebra.curves), got {type(curve).__name__}")
+    return curve.derivatives(_check_times(t))
+
+
+def frenet_frames(d1, d2, *, t=None, on_zero_curvature: str = "raise", kappa_tol: float = KAPPA_TOL) -> np.ndarray:
+    """Frenet frames ``(n, 3, 3)`` (columns T, N, B) from derivatives ``d1 = x'``, ``d2 = x''`` (n, 3).
+
+    ``T = x'/|x'|``, ``B = x' × x'' / |x' × x''|``, ``N = B × T`` (N points to the centre of
+    curvature).  Also callable as ``frenet_frames(curve, t)`` with a :class:`Curve`.  ``t`` (n,)
+    only names parameter values in error messages (default: the sample index).
+
+    Where the curvature vanishes (``kappa <= kappa_tol``, an inflection or a straight piece) the
+    Frenet normal is undefined:
+
+    * ``on_zero_curvature="raise"`` (default): ValueError naming the parameter value;
+    * ``"hold"``: such a sample keeps the normal of the nearest preceding defined sample
+      (leading ones the first defined), re-orthogonalized against its own tangent, and
+      ``B = T × N``.  Elsewhere the frame is the true Frenet frame, so across an inflection
+      the rule *exhibits* the Frenet flip: N changes sign (for a planar curve N is the signed
+      normal times the sign of the signed curvature, and B = ±(plane normal) flips with it).
+      A curve with no defined sample at all still raises.
+
+    Never returns NaN.  Zero speed (``x' = 0``) always raises.
+    """
+    if isinstance(d1, Curve):
+        t = _check_times(d2)
+        _, d1, d2, _ = d1.derivatives(t)
+    if on_zero_curvature not in ("raise", "hold"):
+        raise ValueError(f"on_zero_curvature must be 'raise' or 'hold', got {on_zero_curvature!r}")
+    d1 = np.asarray(d1, dtype=np.float64)
+    d2 = np.asarray(d2, dtype=np.float64)
+    if d1.ndim != 2 or d1.shape[1] != 3 or d2.shape != d1.shape:
+        raise ValueError(f"d1 and d2 must both have shape (n, 3), got {d1.shape} and {d2.shape}")
+    if not (np.isfinite(d1).all() and np.isfinite(d2).all()):
+        raise ValueError("derivatives must be finite")
+    n = len(d1)
+    label = np.arange(n, dtype=np.float64) if t is None else np.asarray(t, dtype=np.float64)
+    if label.shape != (n,):
+        raise ValueError(f"t must have shape ({n},), got {label.shape}")
+    what = "sample" if t is None else "t ="
+
+    v = np.linalg.norm(d1, axis=1)
+    if np.any(v == 0.0):
+        i = int(np.argmax(v == 0.0))
+        raise ValueError(f"Frenet frame undefined at {what} {label[i]:.12g} (sample {i}): zero speed")
+    T = d1 / v[:, None]
+    c = np.cross(d1, d2)
+    cn = np.linalg.norm(c, axis=1)
+    zero = cn / v**3 <= kappa_tol
+    if zero.any():
+        i = int(np.argmax(zero))
+        if on_zero_curvature == "raise" or zero.all():
+            raise ValueError(
+                f"Frenet frame undefined at {what} {label[i]:.12g} (sample {i}): zero curvature "
+                f"(kappa = {cn[i] / v[i] ** 3:.3g} <= {kappa_tol:g}); use on_zero_curvature='hold' "
+                "or a parallel-transport framing"
+            )
+    B = np.zeros_like(T)
+    B[~zero] = c[~zero] / cn[~zero, None]
+    N = np.cross(B, T)
+    if zero.any():
+        idx = np.arange(n)
+        last = np.maximum.accumulate(np.where(~zero, idx, -1))
+        first = int(np.argmax(~zero))
+        src = np.where(last < 0, first, last)[zero]
+        held = N[src]
+        tz = T[zero]
+        held = held - np.sum(held * tz, axis=1, keepdims=True) * tz
+        hn = np.linalg.norm(held, axis=1)
+        if np.any(hn < 1e-9):
+            j = int(np.flatnonzero(zero)[np.argmax(hn < 1e-9)])
+            raise ValueError(f"cannot hold the normal at {what} {label[j]:.12g}: the tangent turned onto it")
+        N[zero] = held / hn[:, None]
+        B[zero] = np.cross(tz, N[zero])
+    return np.stack([T, N, B], axis=2)
+
+
+def frenet_framing(curve, t, on_zero_curvature: str = "raise", kappa_tol: float = KAPPA_TOL) -> Framing:
+    """Analytic Frenet frames of a :class:`Curve` at ``t`` (n,) as a :class:`Framing`.
+
+    At a Frenet flip (``"hold"`` across an inflection) consecutive quaternions differ by a half
+    turn about T, which no sign choice removes: ``q_i . q_{i+1} ≈ 0`` there.
+    """
+    f = frenet_frames(curve, t, on_zero_curvature=on_zero_curvature, kappa_tol=kappa_tol)
+    return framing_from_frames(f)
+
+
+def bishop_curvatures(frames, d1, d2):
+    """Bishop curvatures ``(k1, k2)`` (each (n,)) of a framing ``frames`` (n, 3, 3) of a curve
+    with derivatives ``d1, d2`` (n, 3): ``k_i = x'' · N_i / |x'|²``, so that
+    ``T' = v (k1 N1 + k2 N2)``.  For a parallel-transport framing ``k1 = kappa cos theta``,
+    ``k2 = kappa sin theta`` with the Frenet normal ``N = cos theta N1 + sin theta N2``."""
+    f = _check_frames(frames)
+    d1 = np.asarray(d1, dtype=np.float64)
+    d2 = np.asarray(d2, dtype=np.float64)
+    v2 = np.sum(d1 * d1, axis=1)
+    return np.sum(d2 * f[:, :, 1], axis=1) / v2, np.sum(d2 * f[:, :, 2], axis=1) / v2
+
+
+def _initial_frame(T0, initial_normal) -> np.ndarray:
+    if initial_normal is None:
+        r0 = perpendicular(T0)
+    else:
+        r0 = np.asarray(initial_normal, dtype=np.float64)
+        if r0.shape != (3,) or not np.isfinite(r0).all():
+            raise ValueError(f"initial_normal must be a finite 3-vector, got {initial_normal!r}")
+        r0 = r0 - (r0 @ T0) * T0
+        nr = np.linalg.norm(r0)
+        if nr < 1e-9 * max(1.0, float(np.linalg.norm(initial_normal))):
+            raise ValueError("initial_normal is parallel to the first tangent")
+        r0 = r0 / nr
+    return np.stack([T0, r0, np.cross(T0, r0)], axis=1)
+
+
+def frenet_ode(curve, t, q0=None, substeps: int = 8) -> Framing:
+    """Frenet frames of a :class:`Curve` by integrating ``q' = (v/2) q (0, tau, 0, kappa)``.
+
+    ``t`` (n,) strictly increasing; ``q0`` (4,) the start frame (default: the analytic Frenet
+    frame at ``t[0]``).  :func:`integrate_rates` (body frame, ``omega = v (tau, 0, kappa)``,
+    ``|q'| = (v/2) sqrt(kappa² + tau²)``) with ``substeps`` Magnus steps per interval.  The
+    torsion must be defined on the way (nonzero curvature), else ValueError.
+    """
+    t = _check_times(t)
+    _curve_derivs(curve, t[:1])
+
+    def rate(s):
+        _, d1, d2, d3 = curve.derivatives(s)
+        v = np.linalg.norm(d1, axis=1)
+        kappa = np.linalg.norm(np.cross(d1, d2), axis=1) / v**3
+        if np.any(kappa <= KAPPA_TOL):
+            i = int(np.argmax(kappa <= KAPPA_TOL))
+            raise ValueError(f"Frenet ODE undefined at t = {s[i]:.12g}: zero curvature (torsion undefined)")
+        c = np.cross(d1, d2)
+        tau = np.sum(c * d3, axis=1) / np.sum(c * c, axis=1)
+        return v[:, None] * np.stack([tau, np.zeros_like(tau), kappa], axis=1)
+
+    if q0 is None:
+        q0 = quat.from_matrix(frenet_frames(curve, t[:1])[0])
+    return _framing_from_q(integrate_rates(rate, t, q0, substeps, frame="body"))
+
+
+def parallel_transport_ode(curve, t, initial_normal=None, substeps: int = 8) -> Framing:
+    """Parallel-transport (Bishop) frames of a :class:`Curve` from its quaternion ODE.
+
+    The Bishop equation ``q' = (v/2) q (0, 0, -k2, k1)`` (body angular velocity
+    ``v (0, -k2, k1)``, ``k1 = kappa cos theta``, ``k2 = kappa sin theta``, ``theta' = v tau``)
+    is the same ODE as ``q' = 1/2 (0, Omega) q`` with the world angular velocity
+    ``Omega = T × dT/dt = x' × x'' / |x'|²`` (``R(q) (0, -k2, k1) v = Omega``), which needs
+    no torsion and is smooth through inflections; that form is integrated
+    (:func:`integrate_rates`, 4th-order Magnus, ``substeps`` steps per interval of ``t``).
+    ``|q'| = v kappa / 2``.  Start frame ``(T(t0), N0, T × N0)`` with ``N0`` from
+    ``initial_normal`` (projected perpendicular to T) or ``perpendicular(T(t0))``.
+    """
+    t = _check_times(t)
+    _, d1, _, _ = _curve_derivs(curve, t[:1])
+    T0 = d1[0] / np.linalg.norm(d1[0])
+    q0 = quat.from_matrix(_initial_frame(T0, initial_normal))
+
+    def rate(s):
+        d1 = curve.derivative(s, 1)
+        d2 = curve.derivative(s, 2)
+        return np.cross(d1, d2) / np.sum(d1 * d1, axis=1)[:, None]
+
+    return _framing_from_q(integrate_rates(rate, t, q0, substeps, frame="world"))
+
+
+# ----------------------------------------------------------------------------------------------
+# geodesic reference frame
+
+#: Fixed quaternions taking the body axis ``e_column`` onto ẑ: column 0 (x -> z, y -> x, z -> y),
+#: column 1 (x -> y, y -> z, z -> x), column 2 (identity).
+_COLUMN_TO_Z = {
+    0: np.array([0.5, -0.5, -0.5, -0.5]),
+    1: np.array([0.5, 0.5, 0.5, 0.5]),
+    2: np.array([1.0, 0.0, 0.0, 0.0]),
+}
+
+
+def _min_rotation(r: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """``normalize(1 + r.d, r × d)`` for unit r, d, with ``1 + r.d`` as ``|r + d|²/2`` (accurate
+    near the antipode); caller ensures ``d != -r``."""
+    q = np.empty(d.shape[:-1] + (4,))
+    s = r + d
+    q[..., 0] = 0.5 * np.einsum("...i,...i->...", s, s)
+    q[..., 1:] = np.cross(r, d)
+    return quat.normalize(q)
+
+
+def geodesic_reference(directions, ref=(0.0, 0.0, 1.0), column: int = 0, atol: float = 1e-9) -> Framing:
+    """Geodesic reference frames: the minimal rotation from ``ref`` to each direction.
+
+    ``directions`` (..., 3) (any nonzero lengths; for a curve its tangents (n, 3)), ``ref`` (3,),
+    ``column`` the column of ``R(q)`` that must equal the direction: 0 for curves (T is the first
+    column), 2 for surfaces (the normal of ``[e1, e2, N]``).  Returns ``Framing(q, frames)`` with
+    ``q`` (..., 4), ``frames`` (..., 3, 3) and ``frames[..., :, column] == direction``::
+
+        q(d) = normalize(1 + ref·d, ref × d) * q_fix,
+
+    ``q_fix`` a fixed rotation taking ``e_column`` to ``ref``.  For the default ``ref = ẑ``:
+    ``column=2``: ``q_fix = 1``, so ``q = normalize(1 + ẑ·d, ẑ × d)`` exactly as in DESIGN.md
+    (``q3 ≡ 0``); ``column=0``: ``q_fix = 1/2 (1, -1, -1, -1)`` (x̂ -> ẑ, ŷ -> x̂, ẑ -> ŷ), so
+    ``(T, N, B) = R_min (ẑ, x̂, ŷ)``: the curve frame at ``T = ẑ`` is ``(ẑ, x̂, ŷ)``.  (For
+    another ``ref``, ``q_fix = q_min(ẑ -> ref) * [that fixed quaternion]``, with a half turn
+    about x̂ when ``ref = -ẑ``.)
+
+    The first factor has ``q0 = |ref + d|/2 >= 0`` and is continuous in ``d``, so no sign flips
+    are needed away from the singular direction ``d = -ref``, where every frame is equally
+    minimal: a direction within ``atol`` (in ``|ref + d|``) of it raises ValueError naming its
+    index.
+    """
+    if column not in _COLUMN_TO_Z:
+        raise ValueError(f"column must be 0, 1 or 2, got {column!r}")
+    d = np.asarray(directions, dtype=np.float64)
+    if d.ndim == 0 or d.shape[-1] != 3:
+        raise ValueError(f"directions must have shape (..., 3), got {d.shape}")
+    dn = np.linalg.norm(d, axis=-1)
+    bad = ~np.isfinite(dn) | (dn == 0.0)
+    if bad.any():
+        raise ValueError(f"directions must be finite and nonzero; index {np.unravel_index(np.argmax(bad), bad.shape)}")
+    d = d / dn[..., None]
+    r = np.asarray(ref, dtype=np.float64)
+    if r.shape != (3,) or not np.isfinite(r).all() or not np.linalg.norm(r) > 0:
+        raise ValueError(f"ref must be a finite nonzero 3-vector, got {ref!r}")
+    r = r / np.linalg.norm(r)
+    gap = np.linalg.norm(d + r, axis=-1)
+    sing = gap <= atol
+    if sing.any():
+        idx = np.unravel_index(np.argmax(sing), sing.shape)
+        raise ValueError(
+            f"geodesic reference frame singular at index {tuple(int(i) for i in idx)}: the direction "
+            f"is -ref = {-r} (|d + ref| = {gap[idx]:.3g} <= {atol:g})"
+        )
+    z = np.array([0.0, 0.0, 1.0])
+    if np.linalg.norm(r + z) <= 1e-12:
+        q_ref = np.array([0.0, 1.0, 0.0, 0.0])
+    else:
+        q_ref = _min_rotation(z, r)
+    q_fix = quat.multiply(q_ref, _COLUMN_TO_Z[column])
+    q = quat.multiply(_min_rotation(r, d), q_fix)
+    return Framing(q, quat.to_matrix(q))
