@@ -42,7 +42,7 @@ class Camera:
     direction: tuple = (1.0, 0.0, 0.0)  # from target towards the camera, used when fitting
     up: tuple = (0.0, 0.0, 1.0)
     fov: float = 30.0
-    margin: float = 1.08
+    margin: float = 1.1
 
     @staticmethod
     def looking_at(
@@ -51,7 +51,7 @@ class Camera:
         elevation: float = 25.0,
         distance: float | None = None,
         fov: float = 30.0,
-        margin: float = 1.08,
+        margin: float = 1.1,
     ) -> Camera:
         """Orbit camera: azimuth from +x towards +y and elevation above the xy plane, in degrees.
 
@@ -69,25 +69,39 @@ class Camera:
         origin = None if distance is None else tuple(t + float(distance) * d)
         return Camera(tuple(t), origin, tuple(d), tuple(up), float(fov), float(margin))
 
-    def fitted(self, lo: np.ndarray, hi: np.ndarray, aspect: float) -> Camera:
-        """The camera with an origin: unchanged if it has one, else placed to fit the box [lo, hi]."""
+    def fitted(self, points, aspect: float, top: float = 0.13, bottom: float = 0.11) -> Camera:
+        """The camera with an origin: unchanged if it has one, else placed to fit `points`.
+
+        points: (n, 3) world points that must be in view (the objects' vertices).  The
+        camera keeps its direction, slides its target sideways so the subject is centred
+        in the free part of the frame (the top and bottom bands, as fractions of the
+        height, are kept for the title and caption), and backs off until every point
+        projects inside, with `margin` to spare.
+        """
         if self.origin is not None:
             return self
-        t = np.asarray(self.target, dtype=np.float64)
+        pts = np.atleast_2d(np.asarray(points, dtype=np.float64))
         d = np.asarray(self.direction, dtype=np.float64)
         d = d / np.linalg.norm(d)
-        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-        half_x = np.radians(self.fov) / 2
-        half_y = np.arctan(np.tan(half_x) / aspect)
         fwd = -d
         right, up = _basis(fwd, np.asarray(self.up, dtype=np.float64))
-        # Smallest distance at which every corner projects inside the (margin-shrunk) frame.
-        rel = corners - t
-        x, y, z = rel @ right, rel @ up, rel @ fwd
-        tx, ty = np.tan(half_x) / self.margin, np.tan(half_y) / self.margin
-        dist = max(np.max(np.abs(x) / tx - z), np.max(np.abs(y) / ty - z), 1e-3)
-        dist = max(dist, float(np.max(np.linalg.norm(rel, axis=1))) * 1.05)
-        return replace(self, origin=tuple(t + dist * d))
+        tx = np.tan(np.radians(self.fov) / 2) / self.margin
+        ty_full = np.tan(np.radians(self.fov) / 2) / aspect
+        free = 1.0 - top - bottom
+        ty = ty_full * free / self.margin
+        shift_y = ty_full * (bottom - top)  # centre of the free band, in tan units (up is +)
+        target = np.asarray(self.target, dtype=np.float64)
+        dist = 1.0
+        for _ in range(4):  # fit the distance, then centre the subject; repeat until settled
+            rel = pts - target
+            x, y, z = rel @ right, rel @ up, rel @ fwd
+            dist = max(np.max(np.abs(x) / tx - z), np.max(np.abs(y) / ty - z), 1e-3)
+            u, v = x / (z + dist), y / (z + dist)
+            target = target + dist * ((u.max() + u.min()) / 2 * right + (v.max() + v.min()) / 2 * up)
+        dist = max(dist, float(np.max(np.linalg.norm(pts - target, axis=1))) * 1.02)
+        # Slide the camera so the subject sits in the middle of the free band.
+        target = target - shift_y * dist * up
+        return replace(self, target=tuple(target), origin=tuple(target + dist * d))
 
     def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(right, up, forward) unit vectors of a placed camera."""
@@ -186,6 +200,13 @@ class Stage:
         hi = np.max([s.mesh.bounds[1] for s in self.objects], axis=0)
         return lo, hi
 
+    def fit_points(self, limit: int = 20000) -> np.ndarray:
+        """(n, 3) points the camera must keep in view: vertices (subsampled) and label anchors."""
+        pts = np.concatenate([np.asarray(s.mesh.vertices) for s in self.objects])
+        pts = pts[:: max(1, len(pts) // limit)]
+        if self.labels:
+            pts = np.concatenate([pts, np.array([lab.at for lab in self.labels])])
+        return pts
+
     def placed_camera(self, aspect: float) -> Camera:
-        lo, hi = self.bounds()
-        return self.camera.fitted(lo, hi, aspect)
+        return self.camera.fitted(self.fit_points(), aspect)

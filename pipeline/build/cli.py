@@ -14,6 +14,8 @@ EPILOG = """examples:
   python -m pipeline build                          all figures, final preset
   python -m pipeline build part1/euler_axis -q ci   one figure at the CI preset
   python -m pipeline build 'part1/*' --spp 64       a glob, with more samples
+  python -m pipeline diff                           image regression against tests/reference
+  python -m pipeline update-refs part1/euler_axis   accept new references for one figure
   python -m pipeline clean -q ci                    remove the ci outputs
 """
 
@@ -36,6 +38,12 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--spp", type=int, help="override the preset's samples per pixel (a power of two)")
     b.add_argument("--force", action="store_true", help="re-render even when the cache is fresh")
     b.add_argument("--no-progress", action="store_true", help="plain log lines instead of a progress bar")
+    d = sub.add_parser("diff", help="render at the ci preset and compare with tests/reference (HTML report)")
+    d.add_argument("patterns", nargs="*", help="figure ids or glob patterns (default: all)")
+    d.add_argument("--no-progress", action="store_true", help="plain log lines instead of a progress bar")
+    u = sub.add_parser("update-refs", help="render at the ci preset and accept the images as new references")
+    u.add_argument("patterns", nargs="*", help="figure ids or glob patterns (default: all)")
+    u.add_argument("--no-progress", action="store_true", help="plain log lines instead of a progress bar")
     c = sub.add_parser("clean", help="remove rendered outputs")
     c.add_argument("-q", "--quality", help="only this preset (default: every preset)")
     return p
@@ -57,7 +65,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{s.id:34s} {steps:9s} {s.title}")
         _report_import_errors(registry.import_errors)
         return 1 if registry.import_errors else 0
-    return _build(args, specs, registry.import_errors)
+    if args.command == "build":
+        return _build(args, specs, registry.import_errors)
+    return _regress(args, specs, registry)
 
 
 def _report_import_errors(errors: dict[str, str]) -> None:
@@ -66,13 +76,8 @@ def _report_import_errors(errors: dict[str, str]) -> None:
 
 
 def _build(args, specs, import_errors) -> int:
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-    from pipeline.build.executor import Builder
     from pipeline.render import get_preset
 
-    console = Console(stderr=True)
     try:
         preset = get_preset(args.quality)
         if args.width or args.height or args.spp:
@@ -80,8 +85,22 @@ def _build(args, specs, import_errors) -> int:
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    report = _run(preset, specs, import_errors, force=args.force, plain=args.no_progress)
+    if report is None:
+        return 130
+    return 0 if report.ok else 1
+
+
+def _run(preset, specs, import_errors, force=False, plain=False):
+    """Build `specs` at `preset` with a progress bar and a summary; None when interrupted."""
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from pipeline.build.executor import Builder
+
+    console = Console(stderr=True)
     total = sum(s.steps for s in specs)
-    plain = args.no_progress or not console.is_terminal
+    plain = plain or not console.is_terminal
     progress = Progress(
         TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
         console=console, disable=plain,
@@ -101,21 +120,46 @@ def _build(args, specs, import_errors) -> int:
     t0 = time.perf_counter()
     try:
         with progress:
-            builder = Builder(preset, force=args.force, on_image=on_image, on_start=on_start)
+            builder = Builder(preset, force=force, on_image=on_image, on_start=on_start)
             report = builder.build(specs)
     except KeyboardInterrupt:
         console.print("\ninterrupted: finished images are kept, nothing half-written was left")
-        return 130
+        return None
     report.import_errors = import_errors
     _report_import_errors(import_errors)
     rendered, cached, failed = (report.count(s) for s in ("rendered", "cached", "failed"))
     console.print(
-        f"{preset.identity()} [{report.variant}]: {rendered} rendered, {cached} cached, {failed} failed "
+        f"{preset.key} [{report.variant}]: {rendered} rendered, {cached} cached, {failed} failed "
         f"in {time.perf_counter() - t0:.1f}s; manifest {builder.manifest.path}"
     )
     if report.failed_figures:
         console.print(f"[red]failed figures:[/red] {', '.join(report.failed_figures)}")
-    return 0 if report.ok else 1
+    return report
+
+
+def _regress(args, specs, registry) -> int:
+    from pipeline.compare.regress import PRESET, REFERENCES, run_diff, update_references
+    from pipeline.render import get_preset
+
+    report = _run(get_preset(PRESET), specs, registry.import_errors, plain=args.no_progress)
+    if report is None:
+        return 130
+    if args.command == "update-refs":
+        accepted, refused = update_references(specs, report)
+        print(f"accepted references for {len(accepted)} figures into {REFERENCES}")
+        if refused:
+            print(f"error: refused (render failed): {', '.join(refused)}", file=sys.stderr)
+        return 1 if refused or registry.import_errors else 0
+    diff = run_diff(specs, registry.figures)
+    failed = [r for r in diff.rows if r.failed]
+    for r in failed:
+        print(f"FAIL {r.fig_id} step {r.step + 1}: {r.status}: {'; '.join(r.reasons)}", file=sys.stderr)
+    for name in diff.stale:
+        print(f"FAIL reference for a figure that no longer exists: {name}", file=sys.stderr)
+    worst = max((r.metrics.get("flip_mean", 0.0) for r in diff.rows), default=0.0)
+    print(f"image diff: {len(diff.rows) - len(failed)} of {len(diff.rows)} images pass "
+          f"(worst mean FLIP {worst:.4f}); report {diff.path}")
+    return 0 if diff.ok and report.ok else 1
 
 
 def _clean(args) -> int:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import time
 import traceback
 import zlib
@@ -74,8 +75,8 @@ class Builder:
         self.on_image = on_image or (lambda outcome: None)
         self.on_start = on_start or (lambda fig_id, step: None)
         self.variant = select_variant()
-        self.manifest = Manifest(self.root / preset.name / "manifest.json")
-        self._common = (preset.identity(), self.variant, versions())
+        self.manifest = Manifest(self.root / preset.key / "manifest.json")
+        self._common = (json.dumps(preset.as_dict(), sort_keys=True), self.variant, versions())
 
     def source_key(self, spec: FigureSpec) -> str:
         return combine("source", spec.source_digest(), code_digest(), *self._common)
@@ -86,7 +87,7 @@ class Builder:
 
     def build(self, specs: list[FigureSpec]) -> BuildReport:
         t0 = time.perf_counter()
-        report = BuildReport(self.preset.name, self.variant)
+        report = BuildReport(self.preset.key, self.variant)
         for spec in specs:
             skey = self.source_key(spec)
             for step in range(spec.steps):
@@ -120,7 +121,7 @@ class Builder:
                 return ImageOutcome(spec.id, step, "cached", time.perf_counter() - t0)
             timings = self._render(spec, step, stage)
             timings["geometry"] = geometry_s
-            paths = image_paths(self.preset.name, spec.id, step, self.root)
+            paths = image_paths(self.preset.key, spec.id, step, self.root)
             self.manifest.record(
                 image_id,
                 {
@@ -129,7 +130,7 @@ class Builder:
                     "title": spec.title,
                     "key": ckey,
                     "source_key": skey,
-                    "preset": self.preset.identity(),
+                    "preset": self.preset.key,
                     "variant": self.variant,
                     "versions": versions(),
                     "seed": seed_of(spec.id, step),
@@ -148,7 +149,7 @@ class Builder:
 
         result = render_stage(stage, self.preset, seed=seed_of(spec.id, step))
         timings = dict(result.timings)
-        paths = image_paths(self.preset.name, spec.id, step, self.root)
+        paths = image_paths(self.preset.key, spec.id, step, self.root)
         paths["png"].parent.mkdir(parents=True, exist_ok=True)
         tw = time.perf_counter()
         write_exr(paths["exr"], result)

@@ -25,8 +25,9 @@ def frame_arrows(origin_xy, frame2, length=0.6, radius=0.025, style=None, labels
               arrow(o, o + length * n, radius=radius, material=mats[1])]
     labs = []
     if labels:
-        labs = [Label(r"$\hat{\mathbf{T}}$", at=o + (length + 0.18) * t, colour="#a8200f"),
-                Label(r"$\hat{\mathbf{N}}$", at=o + (length + 0.18) * n, colour="#1d7a45")]
+        pad = length + 0.15 + 0.1 * length
+        labs = [Label(r"$\hat{\mathbf{T}}$", at=o + pad * t, colour="#a8200f"),
+                Label(r"$\hat{\mathbf{N}}$", at=o + pad * n, colour="#1d7a45")]
     return shapes, labs
 
 

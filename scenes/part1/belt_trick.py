@@ -15,7 +15,7 @@ STEPS = 6
 HEIGHT = 2.4
 SAMPLES = 161
 U = np.linspace(0.0, 1.0, SAMPLES)
-LEFT, RIGHT = np.array([-1.1, 0.0, 0.0]), np.array([1.1, 0.0, 0.0])
+LEFT, RIGHT = np.array([-1.5, 0.0, 0.0]), np.array([1.5, 0.0, 0.0])
 # Belt frame columns: T along the belt (z), then the belt's width (x), then its face normal (y).
 BELT_AXES = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
 
@@ -44,9 +44,9 @@ def belt_trick(step):
     return Stage(
         objects=[belt_shapes(LEFT, q2), belt_shapes(RIGHT, q4)],
         labels=[
-            Label("2π twist: 1 → −1", at=LEFT + [0, 0, top]),
-            Label("4π twist: a loop on S³", at=RIGHT + [0, 0, top]),
+            Label("2π: from 1 to −1", at=LEFT + [0, 0, top]),
+            Label("4π: a loop on S³", at=RIGHT + [0, 0, top]),
         ],
         camera=Camera.looking_at(target=(0, 0, 1.45), azimuth=-90, elevation=12),
-        caption=f"s = {s:.1f}: the 4π loop shrinks with both plates fixed; the 2π path cannot",
+        caption=f"s = {s:.1f}: plates fixed, the 4π loop shrinks to the flat belt; the 2π path cannot",
     )

@@ -31,7 +31,7 @@ def layout():
 def frame_evolution_2d(step):
     pts, _ = layout()
     i = SHOWN[step]
-    shapes, labels = frame_arrows(pts[i], PATH.frames[i], length=0.55)
+    shapes, labels = frame_arrows(pts[i], PATH.frames[i], length=0.75, radius=0.032)
     c = lift(CIRCLE_AT)[0]
     trail = lift(CIRCLE_AT + PATH.ab[: i + 1])
     objects = shapes + [

@@ -20,12 +20,12 @@ SAMPLES = (60, 200, 340)  # where the frame is shown, one per step
 @figure("part1/frames_2d", title="Frames in 2D: T and N move continuously along the curve", steps=3)
 def frames_2d(step):
     centre = PATH.points.mean(axis=0)
-    objects = [curve_tube(lift(PATH.points - centre), radius=0.035, material="curve")]
+    objects = [curve_tube(lift(PATH.points - centre), radius=0.03, material="curve")]
     labels = []
     for k, i in enumerate(SAMPLES[: step + 1]):
         current = k == step
-        shapes, labs = frame_arrows(PATH.points[i] - centre, PATH.frames[i], style=None if current else "ghost",
-                                    labels=current)
+        shapes, labs = frame_arrows(PATH.points[i] - centre, PATH.frames[i], length=1.1, radius=0.04,
+                                    style=None if current else "ghost", labels=current)
         objects += shapes + [marker(lift(PATH.points[i] - centre)[0], radius=0.06)]
         labels += labs
     s = T[SAMPLES[step]]

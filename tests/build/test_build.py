@@ -118,9 +118,9 @@ def test_build_caches_rerenders_edits_and_isolates_failures(tmp_path):
     failed = [o for o in report.outcomes if o.fig_id == "part9/bad"]
     assert "scene exploded" in failed[0].error
     for step in (0, 1):
-        png = image_paths(TINY.name, "part9/good", step, out)["png"]
+        png = image_paths(TINY.key, "part9/good", step, out)["png"]
         assert png.exists() and png.stat().st_size > 0
-    assert not image_paths(TINY.name, "part9/bad", 0, out)["png"].exists()
+    assert not image_paths(TINY.key, "part9/bad", 0, out)["png"].exists()
 
     # No-op rebuild: nothing rendered, scene functions not even called.
     n = calls["n"]
@@ -134,9 +134,9 @@ def test_build_caches_rerenders_edits_and_isolates_failures(tmp_path):
     assert [(o.fig_id, o.status) for o in edited.outcomes] == [
         ("part9/good", "cached"), ("part9/good", "cached"), ("part9/other", "rendered")]
 
-    manifest = json.loads((out / TINY.name / "manifest.json").read_text())["images"]
+    manifest = json.loads((out / TINY.key / "manifest.json").read_text())["images"]
     entry = manifest["part9/good#2"]
-    assert entry["preset"] == TINY.identity() and entry["variant"] == report.variant
+    assert entry["preset"] == TINY.key and entry["variant"] == report.variant
     assert set(entry["files"]) == {"png", "exr"} and entry["timings"]["render"] > 0
 
 
@@ -156,7 +156,7 @@ def test_interrupt_leaves_no_partial_output(tmp_path, monkeypatch):
         Builder(TINY, root=out).build([s])
     leftovers = [p.name for p in out.rglob("*") if p.is_file() and ".tmp" in p.name]
     assert leftovers == []
-    manifest = out / TINY.name / "manifest.json"
+    manifest = out / TINY.key / "manifest.json"
     assert not manifest.exists() or "part9/interrupted#1" not in manifest.read_text()
     # The next build does not trust the unrecorded file: it renders again.
     monkeypatch.setattr(render, "write_png", real)
@@ -194,6 +194,6 @@ def test_rendered_images_are_not_blank(tmp_path):
     Builder(TINY, root=out).build([spec(tmp_path, "visible", small_stage)])
     from PIL import Image
 
-    img = np.asarray(Image.open(image_paths(TINY.name, "part9/visible", 0, out)["png"]))
+    img = np.asarray(Image.open(image_paths(TINY.key, "part9/visible", 0, out)["png"]))
     assert img.shape == (36, 64, 3)
     assert img.std() > 5  # something is in the picture

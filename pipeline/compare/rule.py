@@ -1,0 +1,87 @@
+"""The image-diff rule: FLIP plus a two-part per-pixel test, calibrated on the noise floor.
+
+An image passes when all of these hold (thresholds in `RULE`, measured in
+bench/calibrate_diff.py and written in the README):
+- mean FLIP error (NVIDIA's perceptual metric) <= flip_mean;
+- the 99.9th percentile of the FLIP map <= flip_p999 (a small object removed or moved
+  is a local error that a mean dilutes);
+- the share of pixels whose largest channel difference exceeds `pixel_tol` (of 255)
+  is <= `share`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Rule:
+    flip_mean: float
+    flip_p999: float
+    pixel_tol: int
+    share: float
+
+    def check(self, m: dict) -> list[str]:
+        """Reasons the metrics fail the rule (empty when they pass)."""
+        out = []
+        if m["flip_mean"] > self.flip_mean:
+            out.append(f"mean FLIP {m['flip_mean']:.4f} > {self.flip_mean}")
+        if m["flip_p999"] > self.flip_p999:
+            out.append(f"FLIP p99.9 {m['flip_p999']:.3f} > {self.flip_p999}")
+        if m["share"] > self.share:
+            out.append(f"{100 * m['share']:.2f}% of pixels differ by > {self.pixel_tol}/255 "
+                       f"(limit {100 * self.share:.2f}%)")
+        return out
+
+
+# Calibrated on two seeds of every figure at the ci preset (see README "Image regression").
+RULE = Rule(flip_mean=0.02, flip_p999=0.5, pixel_tol=24, share=0.005)
+
+
+@dataclass
+class Comparison:
+    metrics: dict
+    reasons: list[str]
+    flip_map: np.ndarray = field(repr=False)
+    diff: np.ndarray = field(repr=False)
+
+    @property
+    def passed(self) -> bool:
+        return not self.reasons
+
+
+def load_png(path) -> np.ndarray:
+    """An image as (H, W, 3) uint8."""
+    from PIL import Image
+
+    with Image.open(path) as im:
+        return np.asarray(im.convert("RGB"))
+
+
+def metrics(ref: np.ndarray, new: np.ndarray, pixel_tol: int) -> tuple[dict, np.ndarray]:
+    import flip_evaluator
+
+    if ref.shape != new.shape:
+        raise ValueError(f"image sizes differ: reference {ref.shape[1]}x{ref.shape[0]}, "
+                         f"new {new.shape[1]}x{new.shape[0]}")
+    flip_map, mean, _ = flip_evaluator.evaluate(
+        ref.astype(np.float32) / 255.0, new.astype(np.float32) / 255.0, "LDR", applyMagma=False
+    )
+    flip_map = np.asarray(flip_map, dtype=np.float32).reshape(ref.shape[:2])
+    absdiff = np.abs(ref.astype(np.int16) - new.astype(np.int16)).max(axis=-1)
+    m = {
+        "flip_mean": float(mean),
+        "flip_p999": float(np.quantile(flip_map, 0.999)),
+        "share": float(np.mean(absdiff > pixel_tol)),
+        "max_abs": int(absdiff.max()),
+    }
+    return m, flip_map
+
+
+def compare_images(ref: np.ndarray, new: np.ndarray, rule: Rule = RULE) -> Comparison:
+    """Compare two sRGB uint8 images under `rule`."""
+    m, flip_map = metrics(ref, new, rule.pixel_tol)
+    diff = np.abs(ref.astype(np.int16) - new.astype(np.int16)).astype(np.uint8)
+    return Comparison(m, rule.check(m), flip_map, diff)
