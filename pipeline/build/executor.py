@@ -145,17 +145,29 @@ class Builder:
             return ImageOutcome(spec.id, step, "failed", time.perf_counter() - t0, error=traceback.format_exc())
 
     def _render(self, spec: FigureSpec, step: int, stage) -> dict:
-        from pipeline.render import draw_overlay, render_stage, to_srgb, write_exr, write_png
+        from pipeline.render import write_exr, write_png
 
-        result = render_stage(stage, self.preset, seed=seed_of(spec.id, step))
-        timings = dict(result.timings)
+        rgb, result, timings = render_image(stage, self.preset, seed_of(spec.id, step), image_title(spec, step))
         paths = image_paths(self.preset.key, spec.id, step, self.root)
         paths["png"].parent.mkdir(parents=True, exist_ok=True)
         tw = time.perf_counter()
         write_exr(paths["exr"], result)
-        caption = stage.caption
-        title = spec.title if spec.steps == 1 else f"{spec.title}  ({step + 1}/{spec.steps})"
-        rgb = draw_overlay(to_srgb(result.color), stage, result.camera, title=title, caption=caption)
         write_png(paths["png"], rgb)
-        timings["write"] = time.perf_counter() - tw
+        timings["write"] = time.perf_counter() - tw + timings.pop("overlay")
         return timings
+
+
+def image_title(spec: FigureSpec, step: int) -> str:
+    return spec.title if spec.steps == 1 else f"{spec.title}  ({step + 1}/{spec.steps})"
+
+
+def render_image(stage, preset, seed: int, title: str | None = None):
+    """Render a Stage and draw its labels, title and caption: (sRGB uint8 image, RenderResult, timings)."""
+    from pipeline.render import draw_overlay, render_stage, to_srgb
+
+    result = render_stage(stage, preset, seed=seed)
+    timings = dict(result.timings)
+    t0 = time.perf_counter()
+    rgb = draw_overlay(to_srgb(result.color), stage, result.camera, title=title, caption=stage.caption)
+    timings["overlay"] = time.perf_counter() - t0
+    return rgb, result, timings

@@ -93,7 +93,7 @@ def _compare_one(fig_id, step, rule, figures, references, img_dir) -> Row:
         row.status, row.reasons = "render failed", ["no image was rendered"]
         return row
     if not ref_path.exists():
-        row.status, row.reasons = "missing reference", [f"no reference at {ref_path.relative_to(ROOT)}"]
+        row.status, row.reasons = "missing reference", [f"no reference at {_shown(ref_path)}"]
         return row
     ref, new = load_png(ref_path), load_png(new_path)
     try:
@@ -110,6 +110,10 @@ def _compare_one(fig_id, step, rule, figures, references, img_dir) -> Row:
     Image.fromarray(_magma(cmp.flip_map)).save(img_dir / f"{stem}_flip.png")
     row.images["FLIP"] = f"img/{stem}_flip.png"
     return row
+
+
+def _shown(path: Path) -> str:
+    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
 
 
 def _magma(values: np.ndarray) -> np.ndarray:

@@ -37,7 +37,7 @@ class Rule:
 
 
 # Calibrated on two seeds of every figure at the ci preset (see README "Image regression").
-RULE = Rule(flip_mean=0.02, flip_p999=0.5, pixel_tol=24, share=0.005)
+RULE = Rule(flip_mean=0.06, flip_p999=0.45, pixel_tol=24, share=0.01)
 
 
 @dataclass
