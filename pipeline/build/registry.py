@@ -27,9 +27,19 @@ class FigureSpec:
     id: str
     title: str
     steps: int
-    func: Callable
+    func: Callable | None  # None: known from the index, its module not imported yet
     module: str
     source_file: str
+
+    def load(self) -> Callable:
+        """The scene function, importing its module if this spec came from the index."""
+        if self.func is not None:
+            return self.func
+        importlib.import_module(self.module)
+        spec = REGISTRY.figures.get(self.id)
+        if spec is None or spec.func is None:
+            raise LookupError(f"{self.id}: module {self.module} no longer defines this figure")
+        return spec.func
 
     def stage(self, step: int):
         """Build the Stage of one step (0-based), checking what the scene returned."""
@@ -37,8 +47,9 @@ class FigureSpec:
 
         if not 0 <= step < self.steps:
             raise ValueError(f"{self.id} has steps 0..{self.steps - 1}, not {step}")
-        takes_step = bool(inspect.signature(self.func).parameters)
-        out = self.func(step) if takes_step else self.func()
+        func = self.load()
+        takes_step = bool(inspect.signature(func).parameters)
+        out = func(step) if takes_step else func()
         if not isinstance(out, Stage):
             raise TypeError(f"{self.id}: the scene function must return a Stage, got {type(out).__name__}")
         return out
@@ -55,7 +66,7 @@ class Registry:
 
     def add(self, spec: FigureSpec) -> None:
         old = self.figures.get(spec.id)
-        if old is not None and old.module != spec.module:
+        if old is not None and old.func is not None and old.module != spec.module:
             raise ValueError(f"figure id {spec.id!r} is defined twice: in {old.module} and {spec.module}")
         self.figures[spec.id] = spec
 
@@ -108,16 +119,50 @@ def figure(id: str, title: str, steps: int = 1):
     return register
 
 
-def discover(root: Path | None = None) -> Registry:
+def _scene_files(root: Path) -> list[Path]:
+    return [p for p in sorted((root / "scenes").glob("part*/*.py"))]
+
+
+def _index_key(root: Path) -> str:
+    h = hashlib.sha256()
+    for p in _scene_files(root):
+        h.update(str(p.relative_to(root)).encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()
+
+
+def _index_path(root: Path) -> Path:
+    import os
+
+    return Path(os.environ.get("PIPELINE_CACHE_DIR", root / ".cache")) / "registry-index.json"
+
+
+def discover(root: Path | None = None, lazy: bool = False) -> Registry:
     """Import every `scenes/partN/*.py` (not starting with '_') and return the registry.
 
     A module that fails to import is recorded in `import_errors` with its traceback;
-    the other modules still load.
+    the other modules still load.  With `lazy=True` and an index whose key (a hash of
+    every scene file) is current, no scene module is imported: the specs come from the
+    index and import their module when a stage is first needed (a no-op build stays fast).
     """
+    import json
+
     root = Path(root) if root is not None else Path(__file__).resolve().parents[2]
     if str(root) not in sys.path:
         sys.path.insert(0, str(root))
-    for path in sorted((root / "scenes").glob("part*/*.py")):
+    index = _index_path(root)
+    if lazy and index.exists():
+        try:
+            data = json.loads(index.read_text())
+            if data.get("key") == _index_key(root):
+                for f in data["figures"]:
+                    if f["id"] not in REGISTRY.figures:
+                        REGISTRY.figures[f["id"]] = FigureSpec(f["id"], f["title"], f["steps"], None, f["module"],
+                                                               f["source_file"])
+                return REGISTRY
+        except (OSError, ValueError, KeyError):
+            pass  # a damaged index only costs the imports
+    for path in _scene_files(root):
         if path.name.startswith("_"):
             continue
         name = f"scenes.{path.parent.name}.{path.stem}"
@@ -128,4 +173,13 @@ def discover(root: Path | None = None) -> Registry:
         except Exception:
             sys.modules.pop(name, None)
             REGISTRY.import_errors[name] = traceback.format_exc()
+    if not REGISTRY.import_errors:
+        from pipeline.build.cache import atomic_write_text
+
+        figures = [{"id": s.id, "title": s.title, "steps": s.steps, "module": s.module, "source_file": s.source_file}
+                   for s in REGISTRY.figures.values() if s.module.startswith("scenes.")]
+        try:
+            atomic_write_text(index, json.dumps({"key": _index_key(root), "figures": figures}, indent=1))
+        except OSError:
+            pass
     return REGISTRY

@@ -60,8 +60,8 @@ def test_frames_2d_arrows_are_the_integrated_frames():
     stage = REG.figures["part1/frames_2d"].stage(2)
     i = m.SAMPLES[2]
     o = np.append(m.PATH.points[i] - centre, 0.0)
-    assert has_arrow(stage, o, o + 0.6 * np.append(m.PATH.frames[i][:, 0], 0), "T")
-    assert has_arrow(stage, o, o + 0.6 * np.append(m.PATH.frames[i][:, 1], 0), "N")
+    assert has_arrow(stage, o, o + 1.1 * np.append(m.PATH.frames[i][:, 0], 0), "T")
+    assert has_arrow(stage, o, o + 1.1 * np.append(m.PATH.frames[i][:, 1], 0), "N")
     # The frames really are the curve's: T is the unit tangent of the drawn points.
     d = np.gradient(m.PATH.points, m.T, axis=0)
     np.testing.assert_allclose(d[i] / np.linalg.norm(d[i]), m.PATH.frames[i][:, 0], atol=1e-3)

@@ -1,0 +1,56 @@
+"""Shared vocabulary of the Part IV (Clifford algebra) figures: colours, mirrors, Cl(3) vectors.
+
+Palette meaning in Part IV (on top of pipeline.palette):
+    the vector acted on, x        slate        ("curve")
+    its final image               violet       (IMAGE)
+    an intermediate image         light violet (MIDWAY)
+    mirror normals m, n           gold         ("axis", like a rotation axis)
+    mirrors (planes ⊥ m, ⊥ n)     translucent blue / green plates (MIRROR_M, MIRROR_N)
+    bivector planes               translucent amber plate (PLANE)
+    angles                        magenta      ("angle")
+    R and −R (sign of the scalar) warm / cool  ("north" / "south")
+"""
+
+import numpy as np
+
+from pipeline.algebra import clifford
+from pipeline.palette import Material, srgb_to_linear
+
+CL2 = clifford.Algebra(2)
+CL3 = clifford.Algebra(3)
+
+IMAGE = Material("plastic", srgb_to_linear("#7b3fa0"))
+MIDWAY = Material("plastic", srgb_to_linear("#c39bd6"))
+MIRROR_M = Material("plastic", srgb_to_linear("#7fa8d8"), roughness=0.15, opacity=0.35)
+MIRROR_N = Material("plastic", srgb_to_linear("#8cc99a"), roughness=0.15, opacity=0.35)
+PLANE = Material("plastic", srgb_to_linear("#f2c46d"), roughness=0.2, opacity=0.35)
+
+# Label colours (sRGB), a little darker than the materials so text reads on the light floor.
+INK = "#1a1a1a"
+INK_X = "#3a3a48"
+INK_IMAGE = "#5e2a80"
+INK_MIDWAY = "#8a5aa3"
+INK_AXIS = "#8a6a00"
+INK_MIRROR = "#3c6496"
+INK_ANGLE = "#9c1046"
+INK_NORTH = "#b35a00"
+INK_SOUTH = "#1f6f93"
+INK_T, INK_N, INK_B = "#a8200f", "#1d7a45", "#1f4f9e"
+
+
+def unit(v) -> np.ndarray:
+    v = np.asarray(v, dtype=float)
+    return v / np.linalg.norm(v)
+
+
+def vec(coords, alg=CL3) -> clifford.Multivector:
+    """Coordinates -> the Clifford vector Σ c_i e_i."""
+    return alg.vector(coords)
+
+
+def coords(v: clifford.Multivector) -> np.ndarray:
+    """A Clifford vector -> its coordinates (checks it has no other grades)."""
+    if set(v.grades_present()) - {1}:
+        raise ValueError(f"expected a vector, got grades {v.grades_present()}")
+    return np.asarray(v.vector_coefficients(), dtype=float)
+

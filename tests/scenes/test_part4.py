@@ -1,0 +1,256 @@
+"""Part IV figures: the geometry each scene builds agrees with the mathematics it shows."""
+
+import importlib
+
+import numpy as np
+import pytest
+
+from pipeline.algebra import clifford, quaternion, rotation4d
+from pipeline.build.registry import discover
+
+REG = discover()
+PART4 = {
+    "part4/reflection": 1, "part4/two_reflections": 4, "part4/spin_double_cover": 2,
+    "part4/clifford_subalgebras": 1, "part4/rotation_4d": 6,
+}
+
+
+def module(fig_id):
+    return importlib.import_module("scenes." + fig_id.replace("/", "."))
+
+
+def householder(x, n):
+    """The reflection in the plane ⊥ n, written out: x − 2(x·n)n (n made unit)."""
+    n = np.asarray(n, float) / np.linalg.norm(n)
+    return x - 2 * (x @ n) * n
+
+
+def rodrigues(axis, angle, v):
+    """Rotation of v by angle about axis (right hand), independently of the pipeline."""
+    k = np.asarray(axis, float) / np.linalg.norm(axis)
+    return v * np.cos(angle) + np.cross(k, v) * np.sin(angle) + k * (k @ v) * (1 - np.cos(angle))
+
+
+def shapes_of(stage, material):
+    return [s for s in stage.objects if s.material == material]
+
+
+def has_arrow(stage, start, end, material, tol=1e-6):
+    """Is there a shape of `material` whose vertices span exactly from `start` to `end` along the segment?"""
+    start, end = np.asarray(start, float), np.asarray(end, float)
+    d = end - start
+    length = np.linalg.norm(d)
+    d /= length
+    for s in shapes_of(stage, material):
+        v = np.asarray(s.mesh.vertices)
+        t = (v - start) @ d
+        radial = np.linalg.norm((v - start) - np.outer(t, d), axis=1)
+        if abs(t.max() - length) < tol and abs(t.min()) < tol and radial.max() < 0.2 * length:
+            return True
+    return False
+
+
+def has_marker(stage, centre, material, tol=1e-9):
+    """A shape of `material` whose vertex centroid is `centre` (markers are symmetric icospheres)."""
+    return any(np.linalg.norm(np.asarray(s.mesh.vertices).mean(axis=0) - centre) < tol
+               for s in shapes_of(stage, material))
+
+
+@pytest.mark.parametrize("fig_id,steps", sorted(PART4.items()))
+def test_every_part4_figure_exists_and_builds(fig_id, steps):
+    spec = REG.figures[fig_id]
+    assert spec.steps == steps and spec.title
+    for k in range(steps):
+        stage = spec.stage(k)
+        assert stage.objects and stage.labels and stage.caption
+        for shape in stage.objects:
+            assert np.all(np.isfinite(shape.mesh.vertices))
+
+
+# ------------------------------------------------------------------------------------------- reflection
+def test_reflection_is_the_householder_reflection():
+    m = module("part4/reflection")
+    r = m.reflected()
+    np.testing.assert_allclose(r, householder(m.X, m.NORMAL), atol=1e-14)
+    assert np.isclose(np.linalg.norm(r), np.linalg.norm(m.X))
+    assert np.isclose(r @ m.NORMAL, -(m.X @ m.NORMAL))  # the normal part flips
+    stage = REG.figures["part4/reflection"].stage(0)
+    assert has_arrow(stage, np.zeros(3), m.X, "curve")
+    assert has_arrow(stage, np.zeros(3), r, m.IMAGE)
+    assert has_arrow(stage, np.zeros(3), 0.75 * m.NORMAL, "axis")
+    # The mirror plate lies in the plane through 0 perpendicular to n.
+    (mirror,) = shapes_of(stage, m.MIRROR_M)
+    heights = np.asarray(mirror.mesh.vertices) @ m.NORMAL
+    assert np.abs(heights).max() <= 0.0075 + 1e-12
+
+
+# -------------------------------------------------------------------------------------- two reflections
+@pytest.mark.parametrize("step", range(4))
+def test_two_reflections_rotate_by_twice_the_mirror_angle(step):
+    m = module("part4/two_reflections")
+    alpha = m.ALPHAS[step]
+    mn, nn = m.mirrors(alpha)
+    assert np.isclose(np.arccos(mn @ nn), alpha)
+    once, twice, sandwiched = m.images(alpha)
+    np.testing.assert_allclose(once, householder(m.X, mn), atol=1e-14)
+    np.testing.assert_allclose(twice, householder(once, nn), atol=1e-14)
+    np.testing.assert_allclose(sandwiched, twice, atol=1e-14)  # (nm) x (mn) = both reflections in turn
+    line = np.cross(mn, nn)  # the mirrors' intersection line (here the z axis)
+    np.testing.assert_allclose(line / np.linalg.norm(line), m.Z, atol=1e-14)
+    np.testing.assert_allclose(twice, rodrigues(line, 2 * alpha, m.X), atol=1e-14)
+    q = quaternion.from_axis_angle(line, 2 * alpha)
+    np.testing.assert_allclose(twice, quaternion.rotate(q, m.X), atol=1e-14)
+    # The rotor n m is cos α − B̂ sin α: its scalar part is cos α.
+    rotor = clifford.rotor_from_reflections(m.vec(mn), m.vec(nn))
+    assert np.isclose(rotor.scalar, np.cos(alpha))
+
+    stage = REG.figures["part4/two_reflections"].stage(step)
+    assert has_arrow(stage, np.zeros(3), m.X, "curve")
+    assert has_arrow(stage, np.zeros(3), once, m.MIDWAY) == (m.SHOWN[step] >= 1)
+    assert has_arrow(stage, np.zeros(3), twice, m.IMAGE) == (m.SHOWN[step] >= 2)
+    # Each plate lies in its mirror's plane (⊥ its normal, through the axis).
+    for material, normal in ((m.MIRROR_M, mn), (m.MIRROR_N, nn)):
+        (plate,) = shapes_of(stage, material)
+        assert np.abs(np.asarray(plate.mesh.vertices) @ normal).max() <= 0.0075 + 1e-12
+
+
+def test_two_reflections_build_up_keeps_one_camera():
+    stages = [REG.figures["part4/two_reflections"].stage(k) for k in range(3)]
+    origins = {s.camera.origin for s in stages}
+    assert len(origins) == 1 and None not in origins
+
+
+# ------------------------------------------------------------------------------------------ double cover
+def test_spin3_r_and_minus_r_are_one_rotation_and_antipodal():
+    m = module("part4/spin_double_cover")
+    r = m.rotor3()
+    np.testing.assert_allclose(clifford.versor_to_matrix(r), clifford.versor_to_matrix(-r), atol=1e-14)
+    q = clifford.even_cl3_to_quaternion(r)
+    np.testing.assert_allclose(q, quaternion.from_axis_angle(m.AXIS, m.THETA), atol=1e-14)
+    np.testing.assert_allclose(clifford.versor_to_matrix(r), quaternion.to_matrix(q), atol=1e-14)
+    (x, sx), (y, sy) = m.ball_points()
+    np.testing.assert_allclose(y, -x, atol=1e-15)
+    np.testing.assert_allclose(x, np.sin(m.THETA / 2) * m.AXIS, atol=1e-14)
+    assert sx == 1.0 and sy == -1.0
+    stage = REG.figures["part4/spin_double_cover"].stage(0)
+    assert has_marker(stage, x, "north") and has_marker(stage, y, "south")
+    frame = clifford.versor_to_matrix(-r)  # the one triad drawn is the rotation of both
+    for col, mat in enumerate("TNB"):
+        assert has_arrow(stage, m.TRIAD_AT, m.TRIAD_AT + 0.85 * frame[:, col], mat)
+
+
+def test_spin2_covers_so2_twice():
+    m = module("part4/spin_double_cover")
+    phi = np.linspace(0.0, 2 * np.pi, 13)
+    r, minus = m.rotor2(phi), m.rotor2(phi + 2 * np.pi)
+    np.testing.assert_allclose(minus.coeffs, -r.coeffs, atol=1e-14)  # φ + 2π is −R
+    np.testing.assert_allclose(clifford.versor_to_matrix(r), clifford.versor_to_matrix(minus), atol=1e-14)
+    np.testing.assert_allclose(clifford.even_cl2_to_complex(r), np.exp(-0.5j * phi), atol=1e-14)
+    np.testing.assert_allclose(m.so2_point(phi), np.stack([np.cos(phi), np.sin(phi), 0 * phi], axis=-1),
+                               atol=1e-14)
+    # Both lifts sit over the base point (same horizontal direction), on opposite sides of the tube.
+    up, s_up = m.spin2_point(phi)
+    down, s_down = m.spin2_point(phi + 2 * np.pi)
+    for p in (up, down):
+        horizontal = p[:, :2] / np.linalg.norm(p[:, :2], axis=1, keepdims=True)
+        np.testing.assert_allclose(horizontal, m.so2_point(phi)[:, :2], atol=1e-12)
+    np.testing.assert_array_equal(s_up, -s_down)
+    centre = np.stack([np.cos(phi), np.sin(phi), np.full_like(phi, m.LOOP_HEIGHT)], axis=-1)
+    np.testing.assert_allclose(up - centre, -(down - centre), atol=1e-14)
+    # The loop closes only after φ = 4π.
+    assert np.linalg.norm(m.spin2_point(2 * np.pi)[0] - m.spin2_point(0.0)[0]) > 0.5
+    np.testing.assert_allclose(m.spin2_point(4 * np.pi)[0], m.spin2_point(0.0)[0], atol=1e-14)
+    stage = REG.figures["part4/spin_double_cover"].stage(1)
+    for f in m.PAIRS:
+        assert has_marker(stage, m.so2_point(f), "marker", tol=1e-12)
+        for g in (f, f + 2 * np.pi):
+            p, s = m.spin2_point(g)
+            assert has_marker(stage, p, "north" if s > 0 else "south", tol=1e-12)
+
+
+# ------------------------------------------------------------------------------------------ subalgebras
+def test_cl2_rotor_is_a_complex_number_turning_the_plane():
+    m = module("part4/clifford_subalgebras")
+    e12 = m.CL2.blade("e12")
+    assert (e12 * e12).allclose(m.CL2.scalar(-1.0))
+    v, rv, z = m.cl2_rotation()
+    assert np.isclose(z, np.exp(-0.5j * m.THETA))
+    turned = complex(*v) * np.exp(1j * m.THETA)  # the same rotation as complex multiplication
+    np.testing.assert_allclose(rv, [turned.real, turned.imag], atol=1e-14)
+    stage = REG.figures["part4/clifford_subalgebras"].stage(0)
+    assert has_arrow(stage, m.LEFT, m.to_world2(rv), m.IMAGE)
+    assert has_arrow(stage, m.LEFT, m.to_world2(v), "curve")
+
+
+def test_cl3_rotor_agrees_with_quaternion_rotate():
+    m = module("part4/clifford_subalgebras")
+    v, rv, frame, q = m.cl3_rotation()
+    np.testing.assert_allclose(q, quaternion.from_axis_angle(m.N3, m.THETA), atol=1e-14)
+    np.testing.assert_allclose(rv, quaternion.rotate(q, v), atol=1e-14)
+    np.testing.assert_allclose(frame, quaternion.to_matrix(q), atol=1e-14)
+    assert np.isclose(v @ m.N3, 0) and np.isclose(rv @ m.N3, 0)  # v stays in the plane of B
+    assert np.isclose(np.arccos(np.clip(v @ rv, -1, 1)), m.THETA)
+    # The look-alike units i = e23, j = e13, k = e12 would turn the other way about n.
+    r = m.cl3_rotor()
+    wrong = np.array([r.scalar, r.coefficient("e23"), r.coefficient("e13"), r.coefficient("e12")])
+    assert not np.allclose(quaternion.rotate(wrong, v), rv, atol=1e-6)
+    stage = REG.figures["part4/clifford_subalgebras"].stage(0)
+    assert has_arrow(stage, m.RIGHT, m.RIGHT + rv, m.IMAGE)
+    for col, mat in enumerate("TNB"):
+        assert has_arrow(stage, m.FRAME_AT, m.FRAME_AT + 0.75 * frame[:, col], mat)
+
+
+# ------------------------------------------------------------------------------------------ rotation 4D
+def test_tesseract_has_16_vertices_and_32_unit_step_edges():
+    m = module("part4/rotation_4d")
+    verts, edges = m.tesseract()
+    assert verts.shape == (16, 4) and edges.shape == (32, 3)
+    assert np.bincount(edges[:, :2].ravel(), minlength=16).tolist() == [4] * 16
+    assert np.bincount(edges[:, 2], minlength=4).tolist() == [8] * 4
+    np.testing.assert_allclose(np.linalg.norm(verts[edges[:, 0]] - verts[edges[:, 1]], axis=1), 2.0)
+
+
+@pytest.mark.parametrize("step", range(6))
+def test_rotation_4d_is_a_rotation_preserving_the_tesseract(step):
+    m = module("part4/rotation_4d")
+    p, q = m.rotation(step)
+    M = rotation4d.rotation_4d_matrix(p, q)
+    np.testing.assert_allclose(M.T @ M, np.eye(4), atol=1e-14)
+    assert np.isclose(np.linalg.det(M), 1.0)
+    np.testing.assert_allclose(rotation4d.rotation_4d_matrix(-p, -q), M, atol=1e-15)
+    verts, edges = m.tesseract()
+    x4 = m.rotated(step)
+    np.testing.assert_allclose(x4, verts @ M.T, atol=1e-14)
+    np.testing.assert_allclose(rotation4d.rotate_4d(-p, -q, verts), x4, atol=1e-14)
+    np.testing.assert_allclose(np.linalg.norm(x4[edges[:, 0]] - x4[edges[:, 1]], axis=1), 2.0, atol=1e-13)
+    # x ↦ p x q̄ written out with quaternion products.
+    np.testing.assert_allclose(x4, quaternion.multiply(quaternion.multiply(p, verts), quaternion.conjugate(q)),
+                               atol=1e-14)
+    # The rotation angles: α in the (1, i) plane, β in the (j, k) plane.
+    alpha, beta = m.ANGLES[step], m.BETA_RATIO * m.ANGLES[step]
+    np.testing.assert_allclose(M @ [1, 0, 0, 0], [np.cos(alpha), np.sin(alpha), 0, 0], atol=1e-14)
+    np.testing.assert_allclose(M @ [0, 0, 1, 0], [0, 0, np.cos(beta), np.sin(beta)], atol=1e-14)
+
+
+@pytest.mark.parametrize("step", [0, 3])
+def test_rotation_4d_edges_are_the_projected_tesseract(step):
+    m = module("part4/rotation_4d")
+    x4 = m.rotated(step)
+    _, edges = m.tesseract()
+    pts, scale = m.project(x4)
+    np.testing.assert_allclose(pts, m.K * x4[:, 1:] / (m.D - x4[:, :1]), atol=1e-15)
+    # A central projection keeps lines straight: each edge's 4D midpoint lands on its projected chord.
+    mids, _ = m.project((x4[edges[:, 0]] + x4[edges[:, 1]]) / 2)
+    a, b = pts[edges[:, 0]], pts[edges[:, 1]]
+    cross = np.cross(mids - a, b - a)
+    np.testing.assert_allclose(cross, 0, atol=1e-13)
+    stage = REG.figures["part4/rotation_4d"].stage(step)
+    for (i, j, k) in edges:
+        assert has_arrow(stage, pts[i], pts[j], m.EDGE_MATERIALS[k], tol=1e-9)
+    for p in pts:
+        assert has_marker(stage, p, "marker", tol=1e-12)
+
+
+def test_rotation_4d_keeps_one_camera():
+    origins = {REG.figures["part4/rotation_4d"].stage(k).camera.origin for k in (0, 2, 5)}
+    assert len(origins) == 1 and None not in origins
