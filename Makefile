@@ -6,13 +6,15 @@ QUALITY ?= final
 FIG     ?=
 ARGS    ?=
 
-.PHONY: help setup figures test unit diff update-refs bench lint clean
+.PHONY: help setup figures deck deck-pdf test unit diff update-refs bench lint clean
 
 help:
 	@echo "make figures [FIG=part1/euler_axis] [QUALITY=ci|draft|final]   render what is stale"
+	@echo "make deck [QUALITY=ci|draft|final] [ARGS='--parts 1']             slide deck: figures/deck/index.html"
+	@echo "make deck-pdf [QUALITY=...]                                    ... and figures/deck/deck.pdf (headless Chromium)"
 	@echo "make test                                                      unit tests + image diffs (sets up .venv)"
 	@echo "make diff | make update-refs [FIG=...]                         image regression / accept references"
-	@echo "make bench                                                     benchmarks (algebra, render, build)"
+	@echo "make bench                                                     benchmarks (algebra, render, build, deck)"
 	@echo "make lint | make clean | make setup"
 
 setup: $(STAMP)
@@ -22,6 +24,17 @@ $(STAMP): requirements.lock pyproject.toml pipeline/build/bootstrap.sh
 
 figures: $(STAMP)
 	@$(PYTHON) -m pipeline build $(FIG) --quality $(QUALITY) $(ARGS)
+
+# The slide deck: scenes/partN.md -> figures/deck/index.html (offline HTML), building the
+# figures it needs through the cache (QUALITY=ci for a quick deck; syntax: pipeline/deck/README.md).
+# deck-pdf also prints figures/deck/deck.pdf with headless Chromium: bootstrap.sh installs
+# Debian's chromium where it runs as root with apt, and says what is missing otherwise.
+deck: $(STAMP)
+	@$(PYTHON) -m pipeline deck --quality $(QUALITY) $(ARGS)
+
+deck-pdf: $(STAMP)
+	@bash pipeline/build/bootstrap.sh
+	@$(PYTHON) -m pipeline deck --quality $(QUALITY) --pdf $(ARGS)
 
 # The whole suite: unit tests, then every figure rendered at the ci preset and
 # compared with tests/reference (report: figures/diff/index.html).
@@ -42,6 +55,7 @@ bench: $(STAMP)
 	@$(PYTHON) bench/bench_algebra.py
 	@$(PYTHON) bench/bench_render.py
 	@$(PYTHON) bench/bench_build.py
+	@$(PYTHON) bench/bench_deck.py
 
 lint: $(STAMP)
 	@$(PYTHON) -m ruff check .

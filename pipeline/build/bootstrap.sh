@@ -43,6 +43,37 @@ if ! have_llvm; then
   fi
 fi
 
+# --- 2b. Chromium (and a math font) for the slide deck -----------------------
+# `make deck-pdf` prints the deck with headless Chromium, and the deck's browser test
+# (tests/deck/test_deck_browser.py, part of `make test`) opens it there.  fonts-dejavu-extra has
+# DejaVu Math TeX Gyre, the math font the deck embeds for its MathML.
+have_chromium() {
+  [ -n "${CHROMIUM:-}" ] && return 0
+  for b in chromium chromium-browser google-chrome google-chrome-stable; do
+    command -v "$b" >/dev/null 2>&1 && return 0
+  done
+  return 1
+}
+deck_pkgs=""
+have_chromium || deck_pkgs=" chromium"
+[ -e /usr/share/fonts/truetype/dejavu/DejaVuMathTeXGyre.ttf ] || deck_pkgs="$deck_pkgs fonts-dejavu-extra"
+if [ -n "$deck_pkgs" ]; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    say "installing${deck_pkgs} for the slide deck (PDF printing and its browser test)"
+    apt-get update -qq >/dev/null 2>&1 || say "warning: apt-get update failed; trying the install anyway"
+    # shellcheck disable=SC2086
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $deck_pkgs >/dev/null \
+      || say "warning: apt-get install${deck_pkgs} failed; make deck-pdf and the deck's browser test need Chromium"
+  else
+    say "warning: missing${deck_pkgs} and cannot install it here (needs root and apt)."
+    case "$deck_pkgs" in *chromium*)
+      say "         make deck-pdf and the deck's browser test need Chromium: install it (Debian/Ubuntu:"
+      say "         apt-get install chromium) or set CHROMIUM=/path/to/chrome.  On CI (CI set) that test"
+      say "         fails without it; locally it is skipped."
+    esac
+  fi
+fi
+
 # --- 3. the venv -----------------------------------------------------------
 stamp="$VENV/.installed"
 if [ ! -x "$VENV/bin/python" ]; then

@@ -16,6 +16,7 @@ EPILOG = """examples:
   python -m pipeline build 'part1/*' --spp 64       a glob, with more samples
   python -m pipeline diff                           image regression against tests/reference
   python -m pipeline update-refs part1/euler_axis   accept new references for one figure
+  python -m pipeline deck -q ci --pdf               the slide deck (figures/deck/) and its PDF
   python -m pipeline clean -q ci                    remove the ci outputs
 """
 
@@ -44,6 +45,14 @@ def _parser() -> argparse.ArgumentParser:
     u = sub.add_parser("update-refs", help="render at the ci preset and accept the images as new references")
     u.add_argument("patterns", nargs="*", help="figure ids or glob patterns (default: all)")
     u.add_argument("--no-progress", action="store_true", help="plain log lines instead of a progress bar")
+    dk = sub.add_parser("deck", help="build the slide deck: figures/deck/index.html (and deck.pdf with --pdf)")
+    dk.add_argument("-q", "--quality", default="final", help="figure preset: ci, draft or final (default: final)")
+    dk.add_argument("--pdf", action="store_true", help="also print figures/deck/deck.pdf with headless Chromium")
+    dk.add_argument("--parts", help="only these parts, e.g. 1 or 1,3 (default: all)")
+    dk.add_argument("--slides", help="folder with the partN.md slide files (default: scenes/)")
+    dk.add_argument("--out", help="output folder (default: figures/deck)")
+    dk.add_argument("--check", action="store_true", help="only check the slides (ids, steps, LaTeX)")
+    dk.add_argument("--no-progress", action="store_true", help="plain log lines instead of a progress bar")
     c = sub.add_parser("clean", help="remove rendered outputs")
     c.add_argument("-q", "--quality", help="only this preset (default: every preset)")
     return p
@@ -53,7 +62,9 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     if args.command == "clean":
         return _clean(args)
-    registry = discover()
+    if args.command == "deck":
+        return _deck(args)
+    registry = discover(lazy=args.command in ("build", "list"))
     try:
         specs = registry.select(args.patterns)
     except UnknownFigure as exc:
@@ -160,6 +171,33 @@ def _regress(args, specs, registry) -> int:
     print(f"image diff: {len(diff.rows) - len(failed)} of {len(diff.rows)} images pass "
           f"(worst mean FLIP {worst:.4f}); report {diff.path}")
     return 0 if diff.ok and report.ok else 1
+
+
+def _deck(args) -> int:
+    from pipeline.deck import DeckError, build_deck
+
+    try:
+        parts = [int(p) for p in args.parts.split(",")] if args.parts else None
+    except ValueError:
+        print(f"error: --parts takes part numbers like 1 or 1,3, not {args.parts!r}", file=sys.stderr)
+        return 2
+    try:
+        if args.check:
+            from pipeline.deck.build import prepare
+
+            prep = prepare(args.quality, slides_dir=args.slides, parts=parts)
+            print(f"slides ok: {prep.stats.slides} slides, {prep.stats.equations} equations, "
+                  f"{len(prep.used)} figures")
+            return 0
+        build_deck(args.quality, out=args.out, slides_dir=args.slides, parts=parts, pdf=args.pdf,
+                   plain=args.no_progress)
+    except DeckError as exc:
+        print(f"error: {exc}\nnothing was written to the deck folder", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("\ninterrupted: the deck folder was left as it was", file=sys.stderr)
+        return 130
+    return 0
 
 
 def _clean(args) -> int:

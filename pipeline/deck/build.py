@@ -1,0 +1,305 @@
+"""Build the deck: slide text -> checked -> figures (through the cache) -> figures/deck/.
+
+    build_deck(quality="final")            figures/deck/index.html, img/, video/
+    build_deck(quality="ci", pdf=True)     ... and figures/deck/deck.pdf
+
+Everything that can be wrong with the slide text (unknown figure or step, LaTeX that does not
+convert, bad syntax) is found before anything is rendered or written, and reported all at
+once with file, line, slide and the offending text.  The deck is assembled in a temporary
+folder beside the output and swapped in only when complete (PDF included), so a failed
+build leaves the previous deck as it was and nothing half-written.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import os
+import re
+import shutil
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pipeline.build.cache import ROOT
+from pipeline.build.executor import FIGURES, image_paths
+from pipeline.deck.page import FigureView, render_page
+from pipeline.deck.slides import DeckError, FigureRef, Problem, parse_dir
+
+SLIDES = ROOT / "scenes"
+OUT = FIGURES / "deck"
+VIDEO_CACHE = FIGURES / ".deck-cache" / "video"
+PAGE_W, PAGE_H = 1280, 720
+
+
+@dataclass
+class DeckResult:
+    out: Path
+    slides: int
+    parts: list[int]
+    figures: int
+    images: int
+    videos: int
+    equations: int
+    rendered: int = 0
+    cached: int = 0
+    videos_encoded: int = 0
+    pdf: Path | None = None
+    pdf_pages: int = 0
+    seconds: float = 0.0
+    timings: dict = field(default_factory=dict)
+
+    def summary(self) -> str:
+        pdf = f", {self.pdf_pages}-page PDF" if self.pdf else ""
+        return (f"deck: {self.slides} slides (parts {', '.join(map(str, self.parts))}), {self.equations} equations, "
+                f"{self.figures} figures ({self.rendered} images rendered, {self.cached} cached), "
+                f"{self.videos} videos ({self.videos_encoded} encoded){pdf} -> {_rel(self.out / 'index.html')} "
+                f"in {self.seconds:.2f}s")
+
+
+def _rel(p: Path) -> str:
+    try:
+        return str(Path(p).resolve().relative_to(Path.cwd()))
+    except ValueError:
+        return str(p)
+
+
+def _video_name(f: FigureRef) -> str:
+    if f.steps is None and (f.hold, f.fade) == (1.0, 0.5):
+        return f"video/{f.fig_id}.mp4"
+    tag = hashlib.sha1(f"{f.steps}|{f.hold}|{f.fade}".encode()).hexdigest()[:8]
+    return f"video/{f.fig_id}-{tag}.mp4"
+
+
+def check_figures(parts, registry) -> tuple[list[Problem], dict[str, object]]:
+    """Every figure reference names a known figure and existing steps; returns problems and
+    the specs used (id -> FigureSpec, in order of first use)."""
+    problems: list[Problem] = []
+    used: dict[str, object] = {}
+    known = registry.figures
+    for pf in parts:
+        for s in pf.slides:
+            for f in s.figures:
+                title = s.title.text if s.kind != "title" else ""
+                spec = known.get(f.fig_id)
+                if spec is None:
+                    close = difflib.get_close_matches(f.fig_id, known.keys(), n=3, cutoff=0.6)
+                    hint = (f"; did you mean {' or '.join(close)}?" if close
+                            else "; `python -m pipeline list` shows them")
+                    broken = [m for m in registry.import_errors if m.split(".")[1:2] == f.fig_id.split("/")[:1]]
+                    if broken:
+                        hint += f" (scene modules that failed to import: {', '.join(broken)})"
+                    problems.append(Problem(s.file, f.line, title, f.source, f"unknown figure {f.fig_id!r}{hint}"))
+                    continue
+                bad = [k for k in (f.steps or []) if k > spec.steps]
+                if bad:
+                    have = "1 step" if spec.steps == 1 else f"steps 1-{spec.steps}"
+                    problems.append(Problem(s.file, f.line, title, f.source,
+                                            f"{f.fig_id} has {have}; there is no step {bad[0]}"))
+                    continue
+                if f.video and len(f.steps or range(spec.steps)) < 2:
+                    problems.append(Problem(s.file, f.line, title, f.source,
+                                            f"{{video}} needs two or more steps; {f.fig_id} shows one here"))
+                    continue
+                used.setdefault(f.fig_id, spec)
+    return problems, used
+
+
+@dataclass
+class Prepared:
+    """The deck, parsed and checked, its page assembled; nothing rendered or written yet."""
+
+    preset: object
+    part_files: list
+    used: dict  # figure id -> FigureSpec
+    page: str
+    stats: object
+    timings: dict
+
+
+def prepare(quality: str = "final", slides_dir: Path | str | None = None,
+            parts: list[int] | None = None) -> Prepared:
+    """Parse the slide files, check every figure reference and formula, assemble the page.
+
+    Raises DeckError listing every problem (file, line, slide, text).  Renders nothing.
+    """
+    from pipeline.build.registry import discover
+    from pipeline.render import get_preset
+
+    slides_dir = Path(slides_dir) if slides_dir is not None else SLIDES
+    timings: dict[str, float] = {}
+    try:
+        preset = get_preset(quality)
+    except ValueError as exc:
+        raise DeckError(str(exc)) from None
+    tp = time.perf_counter()
+    part_files, problems = parse_dir(slides_dir, parts)
+    timings["parse"] = time.perf_counter() - tp
+    tp = time.perf_counter()
+    registry = discover()
+    timings["discover"] = time.perf_counter() - tp
+    fig_problems, used = check_figures(part_files, registry)
+    problems += fig_problems
+    aspect = preset.width / preset.height
+
+    def resolve(f: FigureRef) -> FigureView | None:
+        spec = used.get(f.fig_id)
+        if spec is None:
+            return None
+        steps = f.steps or list(range(1, spec.steps + 1))
+        if any(k > spec.steps for k in steps):
+            return None
+        stills = [f"img/{f.fig_id}/step{k}.png" for k in steps]
+        return FigureView(stills, aspect, spec.title, _video_name(f) if f.video else None)
+
+    tp = time.perf_counter()
+    page, stats = render_page(part_files, resolve, preset=preset.key, generator=f"pipeline.deck ({preset.key})")
+    timings["page"] = time.perf_counter() - tp
+    problems += stats.problems
+    if problems:
+        problems.sort(key=lambda p: (str(p.file), p.line))
+        raise DeckError(problems)
+    return Prepared(preset, part_files, used, page, stats, timings)
+
+
+def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir: Path | str | None = None,
+               parts: list[int] | None = None, pdf: bool = False, plain: bool = False,
+               log=None) -> DeckResult:
+    """Build the deck (see the module doc); raises DeckError with every problem found."""
+    t0 = time.perf_counter()
+    log = log or (lambda msg: print(msg, file=sys.stderr))
+    out = Path(out) if out is not None else OUT
+    if pdf:
+        from pipeline.deck.chromium import ChromiumNotFound, require_chromium
+
+        try:
+            require_chromium()
+        except ChromiumNotFound as exc:
+            raise DeckError(f"cannot print the PDF: {exc}") from None
+    prep = prepare(quality, slides_dir, parts)
+    preset, part_files, used, page, stats = prep.preset, prep.part_files, prep.used, prep.page, prep.stats
+    timings = dict(prep.timings)
+
+    # Figures, through the build cache.
+    rendered = cached = 0
+    specs = list(used.values())
+    if specs:
+        from pipeline.build.cli import _run
+
+        tp = time.perf_counter()
+        report = _run(preset, specs, {}, plain=plain)
+        timings["figures"] = time.perf_counter() - tp
+        if report is None:
+            raise DeckError("interrupted while building figures; the deck was not written")
+        rendered, cached = report.count("rendered"), report.count("cached")
+        if report.failed_figures:
+            where = []
+            for pf in part_files:
+                for s in pf.slides:
+                    for f in s.figures:
+                        if f.fig_id in report.failed_figures:
+                            where.append(Problem(s.file, f.line, s.title.text, f.source,
+                                                 f"figure {f.fig_id} failed to render (traceback above)"))
+            raise DeckError(where or f"figures failed to render: {', '.join(report.failed_figures)}")
+
+    # Images and videos the page refers to.
+    files: dict[str, Path] = {}
+    videos: dict[str, tuple[list[Path], float, float]] = {}
+    for pf in part_files:
+        for s in pf.slides:
+            for f in s.figures:
+                spec = used[f.fig_id]
+                steps = f.steps or list(range(1, spec.steps + 1))
+                srcs = [image_paths(preset.key, f.fig_id, k - 1)["png"] for k in steps]
+                for k, src in zip(steps, srcs, strict=True):
+                    files[f"img/{f.fig_id}/step{k}.png"] = src
+                if f.video:
+                    videos[_video_name(f)] = (srcs, f.hold, f.fade)
+    missing = [str(p) for p in files.values() if not p.exists()]
+    if missing:
+        raise DeckError(f"rendered images are missing (was figures/{preset.key} removed during the build?): "
+                        + ", ".join(missing[:5]))
+    encoded = 0
+    if videos:
+        from pipeline.deck.video import cached_video
+
+        tp = time.perf_counter()
+        for rel, (srcs, hold, fade) in videos.items():
+            path, new = cached_video(srcs, VIDEO_CACHE, hold, fade)
+            encoded += new
+            files[rel] = path
+        timings["videos"] = time.perf_counter() - tp
+
+    # Assemble beside the output, then swap it in.
+    tp = time.perf_counter()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it private; the deck is an ordinary folder
+    result = DeckResult(out, stats.slides, [pf.part for pf in part_files], len(used), stats.images,
+                        stats.videos, stats.equations, rendered, cached, encoded)
+    try:
+        for rel, src in files.items():
+            _link(src, staging / rel)
+        (staging / "index.html").write_text(page, encoding="utf-8")
+        timings["assemble"] = time.perf_counter() - tp
+        if pdf:
+            tp = time.perf_counter()
+            result.pdf_pages = print_pdf(staging / "index.html", staging / "deck.pdf", stats.slides)
+            result.pdf = out / "deck.pdf"
+            timings["pdf"] = time.perf_counter() - tp
+        _swap(staging, out)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    result.seconds = time.perf_counter() - t0
+    result.timings = timings
+    log(result.summary())
+    return result
+
+
+def _link(src: Path, dst: Path) -> None:
+    """Hard-link (instant, no copy) or copy when linking is not possible."""
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        os.link(src, dst)
+    except OSError:
+        shutil.copy2(src, dst)
+
+
+def _swap(staging: Path, out: Path) -> None:
+    old = None
+    if out.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=out.parent))
+        os.rmdir(old)
+        os.replace(out, old)
+    os.replace(staging, out)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def pdf_page_count(path: Path) -> int:
+    """Pages in a PDF written by Chromium (its page objects are plain dictionaries)."""
+    data = Path(path).read_bytes()
+    return len(re.findall(rb"/Type\s*/Page(?![a-zA-Z])", data))
+
+
+def print_pdf(index: Path, pdf: Path, expected_pages: int) -> int:
+    """Print the deck with headless Chromium, one slide per page; checks the page count."""
+    from pipeline.deck.chromium import Browser, ChromiumError
+
+    try:
+        with Browser() as b:
+            page = b.open(index, PAGE_W, PAGE_H)
+            page.wait_for("window.deck && window.deck.ready", timeout=60)
+            page.wait_for("Array.prototype.every.call(document.images, i => i.complete)", timeout=60)
+            page.print_pdf(pdf)
+    except ChromiumError as exc:
+        raise DeckError(f"printing the PDF with Chromium failed: {exc}") from None
+    pages = pdf_page_count(pdf)
+    if pages != expected_pages:
+        raise DeckError(f"the PDF has {pages} pages for {expected_pages} slides (a slide overflowed its page?)")
+    return pages

@@ -1,0 +1,356 @@
+"""Assemble the deck's single HTML file: slides, inline CSS and JS, embedded fonts, MathML.
+
+Nothing in the page is fetched from the network: the stylesheet, the script and the fonts
+are inline, equations are MathML (converted here, at build time), images and videos are
+files beside index.html referenced by relative paths.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import importlib.util
+import os
+import re
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+from pipeline.deck.mathml import MathError, to_mathml
+from pipeline.deck.slides import Equation, FigureRef, ListBlock, Paragraph, Problem, Quote, Slide, Text
+
+ASSETS = Path(__file__).resolve().parent / "assets"
+ROMAN = ["", "I", "II", "III", "IV", "V", "VI", "VII", "VIII", "IX", "X"]
+DECK_TITLE = "Visualizing Quaternions"
+
+# Where a math font with an OpenType MATH table may be (embedded when found; browsers then draw
+# stretchy brackets and accents the same everywhere).  $DECK_MATH_FONT overrides.
+MATH_FONTS = (
+    "/usr/share/fonts/truetype/dejavu/DejaVuMathTeXGyre.ttf",
+    "/usr/share/fonts/opentype/stix/STIXTwoMath-Regular.otf",
+    "/usr/share/texmf/fonts/opentype/public/lm-math/latinmodern-math.otf",
+    "/usr/share/texlive/texmf-dist/fonts/opentype/public/lm-math/latinmodern-math.otf",
+)
+_ESCAPABLE = set("\\`*$_{}[]()#+-.!>%|~")
+
+
+def roman(n: int) -> str:
+    return ROMAN[n] if 0 < n < len(ROMAN) else str(n)
+
+
+def _srgb_hex(linear) -> str:
+    def enc(c: float) -> int:
+        c = min(max(c, 0.0), 1.0)
+        s = 12.92 * c if c <= 0.0031308 else 1.055 * c ** (1 / 2.4) - 0.055
+        return round(s * 255)
+
+    return "#" + "".join(f"{enc(c):02x}" for c in linear)
+
+
+def part_accents() -> dict[int, str]:
+    """Part -> accent colour, from the figures' palette: I red (T), II green (N), III blue (B),
+    IV purple (optimal framing)."""
+    from pipeline import palette
+
+    return {1: _srgb_hex(palette.T), 2: _srgb_hex(palette.N), 3: _srgb_hex(palette.B), 4: _srgb_hex(palette.OPTIMAL)}
+
+
+def _tint(hex_colour: str, amount: float = 0.9) -> str:
+    r, g, b = (int(hex_colour[i:i + 2], 16) for i in (1, 3, 5))
+    mix = [round(c + (255 - c) * amount) for c in (r, g, b)]
+    return "#" + "".join(f"{c:02x}" for c in mix)
+
+
+@dataclass
+class FigureView:
+    """What the page needs to show one figure reference (paths relative to index.html)."""
+
+    steps: list[str]  # still images, in the order shown
+    aspect: float
+    title: str
+    video: str | None = None
+
+
+@dataclass
+class PageStats:
+    slides: int = 0
+    equations: int = 0
+    images: int = 0
+    videos: int = 0
+    problems: list[Problem] = field(default_factory=list)
+
+
+class _Renderer:
+    def __init__(self, resolve, stats: PageStats):
+        self.resolve = resolve
+        self.stats = stats
+        self.slide: Slide | None = None
+
+    def problem(self, line: int, text: str, message: str) -> None:
+        s = self.slide
+        self.stats.problems.append(Problem(s.file, line, s.title.text if s.kind != "title" else "", text, message))
+
+    # -- inline ----------------------------------------------------------------------------
+    def inline(self, t: Text) -> str:
+        s = t.text
+        keep: list[str] = []  # placeholder n -> html
+
+        def hold(h: str) -> str:
+            keep.append(h)
+            return f"\x00{len(keep) - 1}\x00"
+
+        buf: list[str] = []
+        i = 0
+        while i < len(s):
+            c = s[i]
+            if c == "\\" and i + 1 < len(s) and s[i + 1] in _ESCAPABLE:
+                buf.append(hold(html.escape(s[i + 1])))
+                i += 2
+            elif c == "`":
+                j = s.find("`", i + 1)
+                if j < 0:
+                    self.problem(t.line_at(i), s[i:i + 60], "inline code opened with ` is never closed")
+                    buf.append(html.escape(c))
+                    i += 1
+                else:
+                    buf.append(hold(f"<code>{html.escape(s[i + 1:j])}</code>"))
+                    i = j + 1
+            elif c == "$":
+                j = i + 1
+                while j < len(s) and s[j] != "$":
+                    j += 2 if s[j] == "\\" else 1
+                if j >= len(s):
+                    self.problem(t.line_at(i), s[i:i + 60], "inline math opened with $ is never closed")
+                    buf.append("$")
+                    i += 1
+                    continue
+                latex = s[i + 1:j]
+                buf.append(hold(self.math(latex, False, t.line_at(i), f"${latex}$")))
+                i = j + 1
+            else:
+                buf.append(c)
+                i += 1
+        out = html.escape("".join(buf), quote=False)
+        # keep a formula and the punctuation after it on one line
+        out = re.sub(r"(\x00\d+\x00)([.,;:!?)]+)", r'<span class="nw">\1\2</span>', out)
+        out = re.sub(r"\*\*(?=\S)(.+?)(?<=\S)\*\*", r"<strong>\1</strong>", out)
+        out = re.sub(r"\*(?=\S)(.+?)(?<=\S)\*", r"<em>\1</em>", out)
+        return re.sub(r"\x00(\d+)\x00", lambda m: keep[int(m.group(1))], out)
+
+    def math(self, latex: str, display: bool, line: int, shown: str) -> str:
+        try:
+            mathml = to_mathml(latex, display)
+        except MathError as exc:
+            self.problem(line, shown, f"LaTeX does not convert: {exc}")
+            return '<span class="math-error"></span>'
+        self.stats.equations += 1
+        return mathml
+
+    # -- blocks ----------------------------------------------------------------------------
+    def block(self, b) -> str:
+        if isinstance(b, Paragraph):
+            return f"<p>{self.inline(b.text)}</p>"
+        if isinstance(b, ListBlock):
+            return self.list(b)
+        if isinstance(b, Quote):
+            inner = "".join(f"<p>{self.inline(p)}</p>" for p in b.paragraphs if p.text)
+            return f"<blockquote>{inner}</blockquote>"
+        if isinstance(b, Equation):
+            return f'<div class="eq">{self.math(b.latex, True, b.line, "$$" + b.latex + "$$")}</div>'
+        raise TypeError(type(b).__name__)
+
+    def list(self, lb: ListBlock) -> str:
+        tag = "ol" if lb.ordered else "ul"
+        items = []
+        for it in lb.items:
+            kids = "".join(self.block(c) for c in it.children)
+            items.append(f"<li>{self.inline(it.text)}{kids}</li>")
+        return f"<{tag}>{''.join(items)}</{tag}>"
+
+    def figure(self, f: FigureRef) -> str:
+        view: FigureView | None = self.resolve(f)
+        if view is None:  # an unknown figure: already reported by the builder
+            return ""
+        cap = self.inline(f.caption) if f.caption.text else ""
+        alt = html.escape(f.caption.text or view.title)
+        n = len(view.steps)
+        frames = []
+        if view.video:
+            self.stats.videos += 1
+            self.stats.images += 1
+            last = view.steps[-1]
+            frames.append(f'<video src="{_url(view.video)}" poster="{_url(last)}" muted loop playsinline '
+                          f'preload="auto" aria-label="{alt}"></video>')
+            frames.append(f'<img class="poster" src="{_url(last)}" alt="{alt}">')
+            steps_attr, dots = 1, ""
+        else:
+            for k, src in enumerate(view.steps):
+                cls = "step" + (" on" if k == 0 else "") + (" last" if k == n - 1 else "")
+                frames.append(f'<img class="{cls}" src="{_url(src)}" alt="{alt} ({k + 1}/{n})" decoding="async">')
+            self.stats.images += n
+            steps_attr = n
+            dots = f'<div class="dots">{"<i></i>" * n}</div>' if n > 1 else ""
+        caption = f"<figcaption>{cap}</figcaption>" if cap else ""
+        return (f'<figure class="fig" data-figure="{html.escape(f.fig_id)}" data-steps="{steps_attr}">'
+                f'<div class="box"><div class="frames" data-aspect="{view.aspect:.5f}">{"".join(frames)}</div></div>'
+                f"{caption}{dots}</figure>")
+
+    # -- slides ----------------------------------------------------------------------------
+    def content_slide(self, s: Slide) -> tuple[str, int, str]:
+        figs = [b for b in s.blocks if isinstance(b, FigureRef)]
+        text = [b for b in s.blocks if not isinstance(b, FigureRef)]
+        layout = s.layout or auto_layout(s)
+        if not figs:
+            layout = "text"
+        fig_html = "".join(self.figure(f) for f in figs)
+        steps = 1
+        for f in figs:
+            if not f.video:
+                view = self.resolve(f)
+                steps = max(steps, len(view.steps) if view else 1)
+        if layout == "stack":
+            parts, run = [], []  # source order: text runs and the figure row where the figures are
+            placed = False
+            for b in s.blocks:
+                if isinstance(b, FigureRef):
+                    if run:
+                        parts.append(f'<div class="content">{"".join(run)}</div>')
+                        run = []
+                    if not placed:
+                        parts.append(f'<div class="figs">{fig_html}</div>')
+                        placed = True
+                else:
+                    run.append(self.block(b))
+            if run:
+                parts.append(f'<div class="content">{"".join(run)}</div>')
+            body = "".join(parts)
+        else:
+            body = f'<div class="content">{"".join(self.block(b) for b in text)}</div>'
+            if figs:
+                body += f'<div class="figs">{fig_html}</div>'
+        head = f"<header><h2>{self.inline(s.title)}</h2></header>"
+        return f'{head}<div class="body">{body}</div>', steps, layout
+
+
+def auto_layout(s: Slide) -> str:
+    """stack (text above a large figure) for a slide with a figure and a short lead-in;
+    columns (text left, figure right) when the text has lists, equations or is long."""
+    figs = [b for b in s.blocks if isinstance(b, FigureRef)]
+    if not figs:
+        return "text"
+    text = [b for b in s.blocks if not isinstance(b, FigureRef)]
+    if any(isinstance(b, (ListBlock, Equation)) for b in text):
+        return "columns"
+    chars = sum(len(b.text.text) for b in text if isinstance(b, Paragraph))
+    chars += sum(len(p.text) for b in text if isinstance(b, Quote) for p in b.paragraphs)
+    return "stack" if chars <= 240 else "columns"
+
+
+def _url(rel: str) -> str:
+    return html.escape("/".join(rel.split(os.sep)), quote=True)
+
+
+@lru_cache(maxsize=1)
+def font_css() -> str:
+    """@font-face rules with the fonts inlined (base64): DejaVu Sans from matplotlib (the figures'
+    label font) and a math font when one is installed."""
+    rules = []
+    spec = importlib.util.find_spec("matplotlib")
+    if spec and spec.submodule_search_locations:
+        ttf = Path(list(spec.submodule_search_locations)[0]) / "mpl-data" / "fonts" / "ttf"
+        for name, weight in (("DejaVuSans.ttf", 400), ("DejaVuSans-Bold.ttf", 700)):
+            p = ttf / name
+            if p.exists():
+                rules.append(_face("Deck Sans", p, weight))
+    candidates = [os.environ["DECK_MATH_FONT"]] if os.environ.get("DECK_MATH_FONT") else list(MATH_FONTS)
+    for c in candidates:
+        if Path(c).exists():
+            rules.append(_face("Deck Math", Path(c), 400))
+            break
+    return "\n".join(rules)
+
+
+def _face(family: str, path: Path, weight: int) -> str:
+    fmt = "opentype" if path.suffix.lower() == ".otf" else "truetype"
+    data = base64.b64encode(path.read_bytes()).decode("ascii")
+    return (f'@font-face{{font-family:"{family}";font-weight:{weight};font-style:normal;font-display:block;'
+            f'src:url(data:font/{path.suffix.lstrip(".").lower()};base64,{data}) format("{fmt}");}}')
+
+
+@lru_cache(maxsize=1)
+def _asset(name: str) -> str:
+    return (ASSETS / name).read_text(encoding="utf-8")
+
+
+def render_page(parts, resolve, preset: str = "", generator: str = "") -> tuple[str, PageStats]:
+    """The whole deck as one HTML string; problems (bad LaTeX, bad inline syntax) in stats."""
+    stats = PageStats()
+    r = _Renderer(resolve, stats)
+    accents = part_accents()
+    slides: list[Slide] = [s for pf in parts for s in pf.slides]
+    total = len(slides)
+    dividers = {pf.part: next((s for s in pf.slides if s.kind == "divider"), None) for pf in parts}
+    sections = []
+    for n, s in enumerate(slides, start=1):
+        r.slide = s
+        accent = accents.get(s.part, "#2b6cd4")
+        style = f"--accent:{accent};--tint:{_tint(accent)}"
+        part_name = dividers.get(s.part).title.text if dividers.get(s.part) else ""
+        steps = 1
+        if s.kind == "title":
+            inner = _title_slide(r, s, parts, dividers, accents)
+            footer_left = "SIGGRAPH 2001 tutorial · regenerated"
+            cls = "title" + (" has-hero" if s.figures else "")
+        elif s.kind == "divider":
+            kicker = f"Part {roman(s.part)}"
+            content = "".join(r.block(b) for b in s.blocks)
+            inner = (f'<div class="inner"><div class="kicker">{kicker}</div><h1>{r.inline(s.title)}</h1>'
+                     f'<div class="content">{content}</div></div>')
+            footer_left = f"{DECK_TITLE} · Part {roman(s.part)}"
+            cls = "divider"
+        else:
+            inner, steps, layout = r.content_slide(s)
+            footer_left = (f'{DECK_TITLE} · <span class="part">Part {roman(s.part)}</span> '
+                           f"{html.escape(_plain(part_name))}")
+            cls = f"layout-{layout}"
+        footer = f'<footer><span>{footer_left}</span><span class="num">{n} / {total}</span></footer>'
+        src = html.escape(f"{s.file.name}:{s.line}")
+        sections.append(f'<section class="slide {cls}" id="slide-{n}" data-n="{n}" data-steps="{steps}" '
+                        f'data-part="{s.part}" data-src="{src}" style="{style}">{inner}{footer}</section>')
+    stats.slides = total
+    title = html.escape(DECK_TITLE)
+    meta = (f'<meta name="deck:slides" content="{total}"><meta name="deck:equations" content="{stats.equations}">'
+            f'<meta name="deck:images" content="{stats.images}"><meta name="deck:videos" content="{stats.videos}">'
+            f'<meta name="deck:preset" content="{html.escape(preset)}">')
+    page = (
+        '<!doctype html>\n<html lang="en"><head><meta charset="utf-8">'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">'
+        f'<meta name="generator" content="{html.escape(generator)}">{meta}'
+        f"<title>{title}</title>\n<style>\n{font_css()}\n{_asset('deck.css')}</style></head>\n"
+        f'<body><main id="stage">\n' + "\n".join(sections) + "\n</main>\n"
+        f"<script>\n{_asset('deck.js')}</script>\n</body></html>\n"
+    )
+    return page, stats
+
+
+def _plain(s: str) -> str:
+    return re.sub(r"\$[^$]*\$|[*`\\]", "", s).strip()
+
+
+def _title_slide(r: _Renderer, s: Slide, parts, dividers, accents) -> str:
+    lines = [r.inline(Text(x, [(0, s.line + i + 1)])) for i, x in enumerate(s.lines)]
+    who = f'<p class="who">{lines[0]}</p>' if lines else ""
+    rest = "".join(f'<p class="line">{x}</p>' for x in lines[1:])
+    plan = "".join(
+        f'<div style="--c:{accents.get(p, "#555")}"><b>Part {roman(p)}</b>{r.inline(d.title)}</div>'
+        for p, d in sorted(dividers.items()) if d is not None
+    )
+    bands = "".join(f'<i style="background:{accents.get(p, "#555")}"></i>' for p in sorted(dividers))
+    hero = ""
+    for f in s.figures:
+        view = r.resolve(f)
+        if view:
+            r.stats.images += 1
+            hero = f'<div class="hero"><img src="{_url(view.steps[-1])}" alt="{html.escape(view.title)}"></div>'
+    return (f'<div class="inner"><div class="bands">{bands}</div><h1>{r.inline(s.title)}</h1>{who}{rest}'
+            f'<div class="plan">{plan}</div>{hero}</div>')

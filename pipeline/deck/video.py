@@ -1,0 +1,146 @@
+"""Write a multi-step figure as a video: each step held, cross-faded into the next, looping.
+
+H.264 in MP4 (yuv420p, +faststart): every current browser plays it, Debian's Chromium included.
+The encoder is the ffmpeg that the `imageio-ffmpeg` wheel ships, so nothing is installed
+system-wide.  Videos are cached by a hash of the step images and the settings
+(`figures/.deck-cache/video/`), so a deck rebuild after a text edit encodes nothing.
+
+    python -m pipeline.deck.video part1/belt_trick -q ci -o belt.mp4 [--hold 1 --fade .5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+FPS = 24
+SCHEMA = "video-1"
+CRF = 20
+
+
+def _load(paths: list[Path]) -> list[np.ndarray]:
+    from PIL import Image
+
+    frames = []
+    for p in paths:
+        with Image.open(p) as im:
+            frames.append(np.asarray(im.convert("RGB")))
+    h, w = frames[0].shape[:2]
+    for p, f in zip(paths, frames, strict=True):
+        if f.shape[:2] != (h, w):
+            raise ValueError(f"step images differ in size: {p} is {f.shape[1]}x{f.shape[0]}, not {w}x{h}")
+    # yuv420p needs even sizes
+    return [f[: h - h % 2, : w - w % 2] for f in frames]
+
+
+def frame_sequence(stills: list[np.ndarray], hold: float, fade: float, fps: int = FPS):
+    """Yield uint8 frames: hold each still, cross-fade to the next, and back to the first to loop."""
+    n_hold = max(1, round(hold * fps))
+    n_fade = max(0, round(fade * fps))
+    k = len(stills)
+    for i in range(k):
+        a = stills[i]
+        for _ in range(n_hold):
+            yield a
+        if k == 1:
+            break
+        b = stills[(i + 1) % k]
+        if n_fade:
+            fa, fb = a.astype(np.float32), b.astype(np.float32)
+            for j in range(1, n_fade + 1):
+                t = j / (n_fade + 1)
+                t = t * t * (3 - 2 * t)  # smoothstep
+                yield np.clip(fa + (fb - fa) * t + 0.5, 0, 255).astype(np.uint8)
+
+
+def video_key(paths: list[Path], hold: float, fade: float) -> str:
+    import imageio_ffmpeg
+
+    h = hashlib.sha256()
+    h.update(f"{SCHEMA};fps={FPS};crf={CRF};hold={hold};fade={fade};imageio-ffmpeg={imageio_ffmpeg.__version__}".encode())
+    for p in paths:
+        h.update(Path(p).read_bytes())
+    return h.hexdigest()[:32]
+
+
+def write_video(paths: list[Path], out: Path, hold: float = 1.0, fade: float = 0.5) -> Path:
+    """Encode the step images `paths` to `out` (.mp4), written atomically."""
+    import imageio_ffmpeg
+
+    stills = _load([Path(p) for p in paths])
+    h, w = stills[0].shape[:2]
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.stem}.{os.getpid()}.tmp.mp4")
+    writer = imageio_ffmpeg.write_frames(
+        str(tmp), (w, h), fps=FPS, codec="libx264", pix_fmt_out="yuv420p", quality=None,
+        macro_block_size=2, ffmpeg_log_level="error",
+        output_params=["-crf", str(CRF), "-preset", "medium", "-movflags", "+faststart", "-an"],
+    )
+    try:
+        writer.send(None)
+        for frame in frame_sequence(stills, hold, fade):
+            writer.send(np.ascontiguousarray(frame))
+        writer.close()
+        os.replace(tmp, out)
+    except BaseException:
+        writer.close()
+        tmp.unlink(missing_ok=True)
+        raise
+    return out
+
+
+def cached_video(paths: list[Path], cache_dir: Path, hold: float = 1.0, fade: float = 0.5) -> tuple[Path, bool]:
+    """The video of these steps from the cache, encoding it first if needed; (path, encoded?)."""
+    target = Path(cache_dir) / f"{video_key(paths, hold, fade)}.mp4"
+    if target.exists():
+        return target, False
+    return write_video(paths, target, hold, fade), True
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m pipeline.deck.video",
+                                description="Render (through the cache) a multi-step figure and write it as an MP4.")
+    p.add_argument("figure", help="figure id, e.g. part1/belt_trick")
+    p.add_argument("-q", "--quality", default="final", help="preset: ci, draft or final (default: final)")
+    p.add_argument("-o", "--output", help="output file (default: figures/video/<preset>/<id>.mp4)")
+    p.add_argument("--steps", help="steps to use, e.g. 1-3 or 1,3,5 (default: all)")
+    p.add_argument("--hold", type=float, default=1.0, help="seconds each step is held (default 1)")
+    p.add_argument("--fade", type=float, default=0.5, help="seconds of cross-fade between steps (default 0.5)")
+    args = p.parse_args(argv)
+
+    from pipeline.build.cli import _run
+    from pipeline.build.executor import FIGURES, image_paths
+    from pipeline.build.registry import UnknownFigure, discover
+    from pipeline.deck.slides import parse_steps
+    from pipeline.render import get_preset
+
+    registry = discover()
+    try:
+        (spec,) = registry.select([args.figure])
+        preset = get_preset(args.quality)
+        steps = parse_steps(args.steps) if args.steps else list(range(1, spec.steps + 1))
+    except (UnknownFigure, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    bad = [k for k in steps if k > spec.steps]
+    if bad:
+        print(f"error: {spec.id} has steps 1..{spec.steps}, not {bad[0]}", file=sys.stderr)
+        return 2
+    report = _run(preset, [spec], {}, plain=True)
+    if report is None or not report.ok:
+        return 1
+    paths = [image_paths(preset.key, spec.id, k - 1)["png"] for k in steps]
+    out = Path(args.output) if args.output else FIGURES / "video" / preset.key / f"{spec.id}.mp4"
+    write_video(paths, out, args.hold, args.fade)
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
