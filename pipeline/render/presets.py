@@ -1,0 +1,101 @@
+"""Quality presets: image size and sample budget, chosen from bench/bench_render.py's measurements.
+
+A preset's `key` is its identity for caches and manifests: the name plus any override
+(e.g. "ci+spp=32"), so an overridden render never collides with the stock preset.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+
+def _pow4(n: int) -> bool:
+    """1, 4, 16, 64, 256, 1024, ...: a power of two (deterministic, stratified) that is also a
+    square (Mitsuba's multijitter stratifies on a square grid and rounds other counts up)."""
+    return isinstance(n, int) and n > 0 and n & (n - 1) == 0 and (n.bit_length() - 1) % 2 == 0
+
+
+@dataclass(frozen=True)
+class Preset:
+    """name; width x height pixels; spp (beauty, a power of four); aov_spp (albedo/normal/depth
+    guide pass); max_depth (path length, >= 8 so glass reads); denoise (OIDN on the CPU)."""
+
+    name: str
+    width: int
+    height: int
+    spp: int
+    aov_spp: int
+    max_depth: int
+    denoise: bool = True
+    overrides: tuple = field(default=(), compare=True)
+
+    def __post_init__(self):
+        if self.width < 8 or self.height < 8:
+            raise ValueError(f"preset {self.name!r}: image must be at least 8x8, got {self.width}x{self.height}")
+        for what in ("spp", "aov_spp"):
+            n = getattr(self, what)
+            if not _pow4(n):
+                raise ValueError(
+                    f"preset {self.name!r}: {what} must be a power of four (1, 4, 16, 64, 256, 1024: "
+                    f"a square power of two for the stratified multijitter sampler), got {n}"
+                )
+        if self.max_depth < 2:
+            raise ValueError(f"preset {self.name!r}: max_depth must be >= 2, got {self.max_depth}")
+
+    @property
+    def key(self) -> str:
+        """Identity string: 'final', or 'ci+spp=32' / 'ci+width=64+height=48' when overridden."""
+        return "+".join([self.name, *(f"{k}={v}" for k, v in self.overrides)])
+
+    @property
+    def aspect(self) -> float:
+        return self.width / self.height
+
+    def override(self, width: int | None = None, height: int | None = None, spp: int | None = None,
+                 aov_spp: int | None = None, max_depth: int | None = None,
+                 denoise: bool | None = None) -> Preset:
+        """A new preset with some values changed; the changes become part of its key."""
+        changes = {k: v for k, v in dict(width=width, height=height, spp=spp, aov_spp=aov_spp,
+                                           max_depth=max_depth, denoise=denoise).items()
+                   if v is not None and v != getattr(self, k)}
+        if not changes:
+            return self
+        merged = dict(self.overrides)
+        merged.update(changes)
+        order = ("width", "height", "spp", "aov_spp", "max_depth", "denoise")
+        overrides = tuple((k, merged[k]) for k in order if k in merged)
+        return replace(self, **changes, overrides=overrides)
+
+    def as_dict(self) -> dict:
+        return {"name": self.name, "key": self.key, "width": self.width, "height": self.height,
+                "spp": self.spp, "aov_spp": self.aov_spp, "max_depth": self.max_depth,
+                "denoise": self.denoise}
+
+
+# From bench/bench_render.py (tube scene: helix tube, triad, glass ball; 2 shared cores, llvm_ad_rgb).
+# FLIP (LDR, after the deck tonemap) of OIDN-denoised images vs a 1024 spp denoised reference:
+#   480x270:    4 spp 0.036, 16 spp 0.023, 64 spp 0.015, 256 spp 0.010
+#   960x540:    4 spp 0.030, 16 spp 0.020, 64 spp 0.014
+#   1920x1080:  4 spp 0.026, 16 spp 0.017, 64 spp 0.013  (render 9.8 s at 16 spp, 23 s at 64)
+# final: the smallest admissible spp reaching FLIP <= 0.02 at 1920x1080 is 16 (spp must be a
+# power of four); it also keeps a shell (volpath, ~2-3x slower) figure under a minute.
+# ci: 16 spp costs ~0.3 s at 320x180 and keeps the noise floor of CI image diffs low.
+# max_depth is the same everywhere so a ci image looks like its final image (glass needs >= 8).
+PRESETS: dict[str, Preset] = {
+    "ci": Preset("ci", 320, 180, spp=16, aov_spp=4, max_depth=12),
+    "draft": Preset("draft", 960, 540, spp=16, aov_spp=4, max_depth=12),
+    "final": Preset("final", 1920, 1080, spp=16, aov_spp=4, max_depth=12),
+}
+
+
+def get_preset(name: str | Preset) -> Preset:
+    """A preset by name (a Preset passes through); unknown names list the known ones."""
+    if isinstance(name, Preset):
+        return name
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise ValueError(
+            f"unknown render preset {name!r}; known presets: "
+            + ", ".join(f"{p.name} ({p.width}x{p.height}, {p.spp} spp)" for p in PRESETS.values())
+        ) from None
