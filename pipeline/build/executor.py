@@ -67,14 +67,14 @@ class Builder:
     """
 
     def __init__(self, preset, root: Path = FIGURES, force: bool = False, on_image=None, on_start=None):
-        from pipeline.render import select_variant
+        from pipeline.render import planned_variant
 
         self.preset = preset
         self.root = Path(root)
         self.force = force
         self.on_image = on_image or (lambda outcome: None)
         self.on_start = on_start or (lambda fig_id, step: None)
-        self.variant = select_variant()
+        self.variant = planned_variant()  # no renderer import until something must be rendered
         self.manifest = Manifest(self.root / preset.key / "manifest.json")
         self._common = (json.dumps(preset.as_dict(), sort_keys=True), self.variant, versions())
 
@@ -114,6 +114,7 @@ class Builder:
             tg = time.perf_counter()
             stage = spec.stage(step)
             geometry_s = time.perf_counter() - tg
+            self._select_variant()
             ckey = self.content_key(spec, stage)
             entry = None if self.force else self.manifest.fresh(image_id, ckey, "key")
             if entry is not None:
@@ -143,6 +144,15 @@ class Builder:
             raise
         except Exception:
             return ImageOutcome(spec.id, step, "failed", time.perf_counter() - t0, error=traceback.format_exc())
+
+    def _select_variant(self) -> None:
+        """Load the renderer; should it pick another variant than planned, key with the real one."""
+        from pipeline.render import select_variant
+
+        actual = select_variant()
+        if actual != self.variant:
+            self.variant = actual
+            self._common = (self._common[0], actual, self._common[2])
 
     def _render(self, spec: FigureSpec, step: int, stage) -> dict:
         from pipeline.render import write_exr, write_png

@@ -10,12 +10,28 @@ from pipeline.render import variant as _variant
 
 _variant.prepare_environment()
 
-from pipeline.render.labels import draw_overlay  # noqa: E402
-from pipeline.render.output import read_exr, to_srgb, write_exr, write_png  # noqa: E402
-from pipeline.render.presets import PRESETS, Preset, get_preset  # noqa: E402
-from pipeline.render.render import RenderResult, render_stage  # noqa: E402
-from pipeline.render.scene import STUDIO_VERSION, build_scene  # noqa: E402
-from pipeline.render.variant import select_variant, variant_info  # noqa: E402
+# The heavy modules (mitsuba, drjit, trimesh, OpenEXR, matplotlib) load on first use, so
+# a no-op build that only needs `planned_variant` stays fast.
+_LAZY = {
+    "draw_overlay": "labels",
+    "read_exr": "output", "to_srgb": "output", "write_exr": "output", "write_png": "output",
+    "PRESETS": "presets", "Preset": "presets", "get_preset": "presets",
+    "RenderResult": "render", "render_stage": "render",
+    "STUDIO_VERSION": "scene", "build_scene": "scene",
+    "select_variant": "variant", "variant_info": "variant", "planned_variant": "variant",
+}
+
+
+def __getattr__(name):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'pipeline.render' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f"pipeline.render.{module}"), name)
+    globals()[name] = value
+    return value
+
 
 __all__ = [
     "PRESETS",
@@ -25,6 +41,7 @@ __all__ = [
     "build_scene",
     "draw_overlay",
     "get_preset",
+    "planned_variant",
     "read_exr",
     "render_stage",
     "select_variant",

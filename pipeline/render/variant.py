@@ -315,6 +315,18 @@ def _loaded_libllvm() -> list[str]:
         return []
 
 
+def planned_variant(force: str | None = None) -> str:
+    """The variant `select_variant` will choose, without importing mitsuba or drjit (cheap: the
+    libLLVM probe is cached).  Cache keys use it so a no-op build never loads the renderer."""
+    if _state.get("variant"):
+        return _state["variant"]
+    req = _requested(force)
+    if req == "scalar_rgb":
+        return req
+    llvm = prepare_environment(req)
+    return "llvm_ad_rgb" if llvm.get("path") is not None else "scalar_rgb"
+
+
 def select_variant(force: str | None = None, *, search_dirs=None, cdir=None) -> str:
     """Set and return the Mitsuba variant: llvm_ad_rgb if a proven libLLVM is loaded, else scalar_rgb.
 
