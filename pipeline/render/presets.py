@@ -74,11 +74,11 @@ class Preset:
 
 # From bench/bench_render.py (tube scene: helix tube, triad, glass ball; 2 shared cores, llvm_ad_rgb).
 # FLIP (LDR, after the deck tonemap) of OIDN-denoised images vs a 1024 spp denoised reference:
-#   480x270:    4 spp 0.036, 16 spp 0.023, 64 spp 0.015, 256 spp 0.010
-#   960x540:    4 spp 0.030, 16 spp 0.020, 64 spp 0.014
-#   1920x1080:  4 spp 0.026, 16 spp 0.017, 64 spp 0.013  (render 9.8 s at 16 spp, 23 s at 64)
+#   480x270:    1 spp 0.069, 4 spp 0.037, 16 spp 0.024, 64 spp 0.016, 256 spp 0.010 (raw 16 spp: 0.033)
+#   1920x1080:  4 spp 0.026, 16 spp 0.018, 64 spp 0.013  (raw 16 spp: 0.032)
+#   shell scene (volpath), 480x270: 16 spp 0.022, 64 spp 0.016
 # final: the smallest admissible spp reaching FLIP <= 0.02 at 1920x1080 is 16 (spp must be a
-# power of four); it also keeps a shell (volpath, ~2-3x slower) figure under a minute.
+# power of four); render ~5 s on two idle cores (13 s under load), a shell figure ~2-3x that.
 # ci: 16 spp costs ~0.3 s at 320x180 and keeps the noise floor of CI image diffs low.
 # max_depth is the same everywhere so a ci image looks like its final image (glass needs >= 8).
 PRESETS: dict[str, Preset] = {
