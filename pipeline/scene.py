@@ -20,6 +20,7 @@ from pipeline.geometry import (
     frame_tube,
     great_circle,
     marker,
+    plate,
     ribbon,
     shell,
     sphere,
@@ -30,6 +31,6 @@ from pipeline.stage import Camera, Label, Stage
 
 __all__ = [
     "Camera", "Label", "Shape", "Stage", "angle_arc", "arc_midpoint", "arrow", "complex2d", "curve_tube",
-    "disc", "figure", "frame_tube", "frames", "great_circle", "marker", "palette", "quaternion", "ribbon",
+    "disc", "figure", "frame_tube", "frames", "great_circle", "marker", "palette", "plate", "quaternion", "ribbon",
     "shell", "sphere", "sphere_curve", "triad",
 ]

@@ -43,6 +43,7 @@ class Camera:
     up: tuple = (0.0, 0.0, 1.0)
     fov: float = 30.0
     margin: float = 1.1
+    frame: tuple | None = None  # points to fit instead of the stage's own (one view for all steps)
 
     @staticmethod
     def looking_at(
@@ -52,11 +53,14 @@ class Camera:
         distance: float | None = None,
         fov: float = 30.0,
         margin: float = 1.1,
+        frame=None,
     ) -> Camera:
         """Orbit camera: azimuth from +x towards +y and elevation above the xy plane, in degrees.
 
-        distance=None fits the subject.  Straight down (|elevation| near 90) keeps +y up
-        in the image for azimuth -90.
+        distance=None fits the subject: the stage's vertices and label anchors, or, when
+        `frame` ((n, 3) points) is given, those points -- pass the union of every step's
+        points so that all steps of a figure share one view.  Straight down (|elevation|
+        near 90) keeps +y up in the image for azimuth -90.
         """
         t = _vec3(target, "camera target")
         az, el = np.radians(azimuth), np.radians(elevation)
@@ -67,7 +71,12 @@ class Camera:
         if not 1.0 <= fov <= 150.0:
             raise ValueError(f"fov must be in [1, 150] degrees, got {fov}")
         origin = None if distance is None else tuple(t + float(distance) * d)
-        return Camera(tuple(t), origin, tuple(d), tuple(up), float(fov), float(margin))
+        if frame is not None:
+            pts = np.atleast_2d(np.asarray(frame, dtype=np.float64))
+            if pts.ndim != 2 or pts.shape[1] != 3 or not np.all(np.isfinite(pts)):
+                raise ValueError(f"camera frame must be finite (n, 3) points, got shape {pts.shape}")
+            frame = tuple(map(tuple, pts))
+        return Camera(tuple(t), origin, tuple(d), tuple(up), float(fov), float(margin), frame)
 
     def fitted(self, points, aspect: float, top: float = 0.13, bottom: float = 0.11) -> Camera:
         """The camera with an origin: unchanged if it has one, else placed to fit `points`.
@@ -209,4 +218,5 @@ class Stage:
         return pts
 
     def placed_camera(self, aspect: float) -> Camera:
-        return self.camera.fitted(self.fit_points(), aspect)
+        pts = self.fit_points() if self.camera.frame is None else np.asarray(self.camera.frame)
+        return self.camera.fitted(pts, aspect)

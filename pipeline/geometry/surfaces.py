@@ -152,3 +152,38 @@ def torus(
         raise ValueError("minor_radius must be smaller than major_radius")
     pts = _circle(normal, major_radius, center, int(major_samples))
     return curve_tube(pts, minor_radius, closed=True, material=material, sides=minor_sides, name=name)
+
+
+def plate(centre, across, up, width, height, thickness=0.015, material="ghost", name="plate") -> Shape:
+    """A thin rectangular plate (a mirror, a plane patch): a box of width × height × thickness
+    centred on `centre`, its width along `across` and its height along `up` (made
+    perpendicular to `across`); the thin direction is across × up.  Flat faces with their own
+    vertices and normals (crisp edges), outward winding; watertight after merging vertices."""
+    c = _vec3("centre", centre)
+    a = _unit("across", across)
+    u = _vec3("up", up)
+    u = u - (u @ a) * a
+    if np.linalg.norm(u) < 1e-9:
+        raise ValueError("plate: `up` must not be parallel to `across`")
+    u = u / np.linalg.norm(u)
+    width, height = _positive("width", width), _positive("height", height)
+    thickness = _positive("thickness", thickness)
+    w = np.cross(a, u)
+    half = np.array([width, height, thickness]) / 2
+    axes = np.stack([a, u, w])  # rows: local x, y, z
+    verts, norms, faces = [], [], []
+    for k in range(3):  # faces ⟂ local axis k, at ±half[k]
+        i, j = (k + 1) % 3, (k + 2) % 3  # (i, j, k) cyclic: e_i × e_j = e_k
+        for s in (1.0, -1.0):
+            corners = [(-1, -1), (1, -1), (1, 1), (-1, 1)]
+            base = len(verts)
+            for ci, cj in corners:
+                local = np.zeros(3)
+                local[k] = s * half[k]
+                local[i] = ci * half[i]
+                local[j] = cj * half[j] * s  # mirrored order on the −side keeps the winding outward
+                verts.append(c + local @ axes)
+                norms.append(s * axes[k])
+            faces += [[base, base + 1, base + 2], [base, base + 2, base + 3]]
+    mesh = trimesh.Trimesh(np.array(verts), np.array(faces), process=False, validate=False)
+    return Shape(mesh, material, np.array(norms), None, name)

@@ -23,7 +23,6 @@ STEPS = 6
 ANGLES = np.radians(np.linspace(0.0, 90.0, STEPS))  # α per step
 BETA_RATIO = 0.5  # β = α / 2
 D, K = 3.5, 2.5
-ASPECT = 16 / 9
 EDGE_MATERIALS = (Material("plastic", srgb_to_linear("#8e44ad")), "T", "N", "B")  # along 1, i, j, k
 LEGEND = (("along 1", "#6c3483"), ("along i", "#a8200f"), ("along j", "#1d7a45"), ("along k", "#1f4f9e"))
 VIEW_AZIMUTH, VIEW_ELEVATION = -65.0, 20.0
@@ -83,8 +82,8 @@ def camera():
     """One camera for every step, fitted to the projected vertices of all steps and the legend."""
     pts = np.concatenate([project(rotated(k))[0] for k in range(STEPS)])
     view = Camera.looking_at(target=(0, 0, 0), azimuth=VIEW_AZIMUTH, elevation=VIEW_ELEVATION)
-    fit = Stage(objects=[marker(p, radius=0.1) for p in pts], labels=legend(), camera=view)
-    return fit.placed_camera(ASPECT)
+    whole = Stage(objects=[marker(p, radius=0.1) for p in pts], labels=legend(), camera=view).fit_points()
+    return Camera.looking_at(target=(0, 0, 0), azimuth=VIEW_AZIMUTH, elevation=VIEW_ELEVATION, frame=whole)
 
 
 @figure("part4/rotation_4d", title="A tesseract turned in 4D by x ↦ p x q̄, seen in perspective", steps=STEPS)

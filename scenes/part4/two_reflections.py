@@ -9,7 +9,7 @@ Steps: the mirrors, then the first reflection, then the second (α = 50°); then
 import numpy as np
 
 from pipeline.algebra import clifford
-from pipeline.scene import Camera, Label, Stage, angle_arc, arc_midpoint, arrow, curve_tube, figure
+from pipeline.scene import Camera, Label, Stage, angle_arc, arc_midpoint, arrow, curve_tube, figure, plate
 
 from ._common import (
     IMAGE,
@@ -25,7 +25,6 @@ from ._common import (
     coords,
     vec,
 )
-from ._plate import plate
 
 STEPS = 4
 Z = np.array([0.0, 0.0, 1.0])  # the mirrors' intersection line: the rotation axis
@@ -36,7 +35,6 @@ ALPHAS = np.radians([50.0, 50.0, 50.0, 70.0])  # angle between the mirrors, per 
 SHOWN = (0, 1, 2, 2)  # how many reflections each step shows
 MIRROR_WIDTH, MIRROR_HEIGHT, MIRROR_SINK = 2.3, 0.5, 0.07  # upright plates standing on the floor
 NORMAL_AT, NORMAL_Z = 0.8, 0.22  # where the normals stand on their mirrors
-ASPECT = 16 / 9  # every preset's aspect: the build-up steps share one camera
 
 
 def horizontal(angle) -> np.ndarray:
@@ -108,7 +106,8 @@ def camera(alpha):
     """The camera fitted to the complete picture at this α (so the build-up steps do not jump)."""
     objects, labels = scene(alpha, 2)
     view = Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=60)
-    return Stage(objects=objects, labels=labels, camera=view).placed_camera(ASPECT)
+    whole = Stage(objects=objects, labels=labels, camera=view).fit_points()
+    return Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=60, frame=whole)
 
 
 @figure("part4/two_reflections", title="Two reflections make a rotation by twice the mirrors' angle",

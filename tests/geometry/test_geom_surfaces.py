@@ -99,3 +99,20 @@ def test_torus(solid):
 def test_bad_surface_inputs(build, match):
     with pytest.raises(ValueError, match=match):
         build()
+
+
+def test_plate(solid):
+    from pipeline.geometry import plate
+
+    s = plate((0.5, 0, 0.2), across=(1, 1, 0), up=(0, 0, 2), width=1.2, height=0.5, thickness=0.02)
+    m = solid(s)
+    assert m.volume == pytest.approx(1.2 * 0.5 * 0.02, rel=1e-9)
+    d = np.asarray(s.mesh.vertices) - [0.5, 0, 0.2]
+    a, u = np.array([1, 1, 0]) / np.sqrt(2), np.array([0, 0, 1.0])
+    np.testing.assert_allclose(np.abs(d @ a).max(), 0.6)
+    np.testing.assert_allclose(np.abs(d @ u).max(), 0.25)
+    np.testing.assert_allclose(np.abs(d @ np.cross(a, u)).max(), 0.01)
+    with pytest.raises(ValueError, match="must not be parallel"):
+        plate((0, 0, 0), (1, 0, 0), (2, 0, 0), 1, 1)
+    with pytest.raises(ValueError, match="width"):
+        plate((0, 0, 0), (1, 0, 0), (0, 1, 0), 0, 1)

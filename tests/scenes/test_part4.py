@@ -116,8 +116,8 @@ def test_two_reflections_rotate_by_twice_the_mirror_angle(step):
 
 def test_two_reflections_build_up_keeps_one_camera():
     stages = [REG.figures["part4/two_reflections"].stage(k) for k in range(3)]
-    origins = {s.camera.origin for s in stages}
-    assert len(origins) == 1 and None not in origins
+    for aspect in (16 / 9, 4 / 3):  # one view for every step, whatever the preset's aspect
+        assert len({s.placed_camera(aspect).origin for s in stages}) == 1
 
 
 # ------------------------------------------------------------------------------------------ double cover
@@ -252,5 +252,6 @@ def test_rotation_4d_edges_are_the_projected_tesseract(step):
 
 
 def test_rotation_4d_keeps_one_camera():
-    origins = {REG.figures["part4/rotation_4d"].stage(k).camera.origin for k in (0, 2, 5)}
-    assert len(origins) == 1 and None not in origins
+    stages = [REG.figures["part4/rotation_4d"].stage(k) for k in (0, 2, 5)]
+    for aspect in (16 / 9, 4 / 3):
+        assert len({s.placed_camera(aspect).origin for s in stages}) == 1
