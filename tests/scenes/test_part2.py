@@ -222,10 +222,10 @@ def test_knot_frame_curves_are_the_framings_quaternions(name):
     stage = REG.figures["part2/knot_quaternion_map"].stage(m.FRAMINGS.index(name))
     c = centres(stage, "crossing").reshape(-1, 2, 3)
     assert len(c) == len(pieces) - 1
-    for a, b in c:  # the same boundary point on both balls
-        np.testing.assert_allclose(a - m.NORTH_C, b - m.SOUTH_C, atol=1e-9) if a[0] < b[0] else \
-            np.testing.assert_allclose(a - m.SOUTH_C, b - m.NORTH_C, atol=1e-9)
-        assert np.isclose(np.linalg.norm(a - (m.NORTH_C if a[0] < 1.5 else m.SOUTH_C)), m.R)
+    for a, b in c:  # one marker on each ball, at the same boundary point of both
+        a, b = (a, b) if np.linalg.norm(a - m.NORTH_C) < np.linalg.norm(b - m.NORTH_C) else (b, a)
+        np.testing.assert_allclose(a - m.NORTH_C, b - m.SOUTH_C, atol=1e-9)
+        assert np.isclose(np.linalg.norm(a - m.NORTH_C), m.R)
 
 
 def test_knot_framings_close_as_described():

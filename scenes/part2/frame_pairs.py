@@ -1,0 +1,106 @@
+"""A pair of frames is a pair of points in the ball; slerp between them is an arc of an ellipse.
+
+slerp(q_a, q_b, t) runs along the great circle of S³ through q_a and q_b.  That circle lies in the plane of
+R⁴ spanned by q_a and q_b, so its vector parts lie in the plane of R³ spanned by the vector parts of q_a and
+q_b, through the origin: the projected great circle is an ellipse centred at the origin, touching the
+boundary sphere where q0 = 0.  Left: the frames along the way, at t = 0, 1/4, 1/2, 3/4, 1.
+"""
+
+import numpy as np
+
+from pipeline.scene import (
+    Camera,
+    Label,
+    Stage,
+    curve_tube,
+    disc,
+    figure,
+    great_circle,
+    marker,
+    palette,
+    quaternion,
+    triad,
+)
+
+from ._ball import TEXT, ball_outline, ball_points, hemisphere, hemisphere_colours, unit
+
+# The two frames: points cos φ U + sin φ W of one great circle, chosen so that its ellipse is clearly
+# elliptic (semi-axes 1 along E2 and MINOR along E1) and its plane faces the camera.
+PLANE_N = unit([0.3, -0.72, 0.62])  # tilted towards the camera, so the plane reads as a plane
+E1 = unit(np.cross([0.0, 0.0, 1.0], PLANE_N))
+E2 = np.cross(PLANE_N, E1)
+MINOR = 0.6
+U = np.concatenate([[np.sqrt(1 - MINOR**2)], MINOR * E1])
+W = np.concatenate([[0.0], E2])
+QA = np.cos(np.radians(-45.0)) * U + np.sin(np.radians(-45.0)) * W
+QB = np.cos(np.radians(38.0)) * U + np.sin(np.radians(38.0)) * W
+TS = np.linspace(0.0, 1.0, 5)
+BALL_C = np.array([1.55, 0.0, 0.0])
+R = 1.25  # drawn radius of the unit ball
+STRIP = np.array([[-4.3 + 0.95 * k, 0.0, -0.1] for k in range(len(TS))])
+PLANE_MAT = palette.Material("plastic", palette.srgb_to_linear("#c9bfa8"), roughness=0.5, opacity=0.45)
+
+
+def slerp_arc(n=96):
+    """Quaternions slerp(q_a, q_b, t) for t in [0, 1] (n, 4) and their ball points (n, 3) with signs."""
+    q = quaternion.slerp(QA, QB, np.linspace(0.0, 1.0, n))
+    x, sign = ball_points(q)
+    return q, x, sign
+
+
+def great_circle_points(n=256):
+    """The whole great circle through q_a and q_b: cos φ q_a + sin φ q_b⊥, φ in [0, 2π) (n, 4)."""
+    b = QB - (QA @ QB) * QA
+    b /= np.linalg.norm(b)
+    phi = 2 * np.pi * np.arange(n) / n
+    return np.cos(phi)[:, None] * QA + np.sin(phi)[:, None] * b
+
+
+def plane_normal():
+    """Unit normal of the plane of the two vector parts (through the origin of the ball)."""
+    return unit(np.cross(QA[1:], QB[1:]))
+
+
+def strip_frames():
+    """The frames R(slerp(q_a, q_b, t)) shown along the strip, (len(TS), 3, 3)."""
+    return quaternion.to_matrix(quaternion.slerp(QA, QB, TS))
+
+
+@figure("part2/frame_pairs", title="Two frames, two points: slerp is an ellipse arc centred at 0")
+def frame_pairs():
+    _, arc, sign = slerp_arc()
+    arc = R * arc
+    gx, gsign = ball_points(great_circle_points(), radius=R)
+    objects = [
+        ball_outline(BALL_C, radius=R, equator=None),
+        disc(BALL_C, plane_normal(), radius=0.995 * R, thickness=0.006, material=PLANE_MAT),
+        great_circle(plane_normal(), radius=R, center=BALL_C, tube_radius=0.008, material="curve"),
+        curve_tube(BALL_C + gx, radius=0.016, closed=True, material="north", colours=hemisphere_colours(gsign),
+                   name="ellipse"),
+        curve_tube(BALL_C + arc, radius=0.045, material="north", colours=hemisphere_colours(sign), name="arc"),
+        marker(BALL_C, radius=0.035, material="marker", name="origin"),
+    ]
+    ends, end_sign = ball_points(np.array([QA, QB]), radius=R)
+    for p in ends:
+        objects.append(curve_tube(np.array([BALL_C, BALL_C + p]), radius=0.011, material="curve"))
+    beads, bead_sign = ball_points(quaternion.slerp(QA, QB, TS), radius=R)
+    for k, (p, s) in enumerate(zip(beads, bead_sign, strict=True)):
+        key = k in (0, len(TS) - 1)
+        objects.append(marker(BALL_C + p, radius=0.085 if key else 0.06, material=hemisphere(s) if key else "marker",
+                              name="key" if key else "bead"))
+    for k, (origin, frame) in enumerate(zip(STRIP, strip_frames(), strict=True)):
+        key = k in (0, len(TS) - 1)
+        objects.append(triad(frame, origin=origin, length=0.7 if key else 0.55, radius=0.03 if key else 0.022))
+    mid = arc[len(arc) // 2]
+    labels = [
+        Label(r"$q_a$", at=BALL_C + ends[0] + 0.2 * unit(ends[0]), colour=TEXT["north"]),
+        Label(r"$q_b$", at=BALL_C + ends[1] + 0.2 * unit(ends[1]), colour=TEXT["north"]),
+        Label(r"$0$", at=BALL_C + (0.0, 0.0, -0.2), colour=TEXT["grey"], size=0.7),
+        Label(r"slerp$(q_a,q_b,t)$", at=BALL_C + 0.45 * mid + (-0.15, 0, 0.5), size=0.8),
+        Label(r"$q_a$", at=STRIP[0] + (0, 0, -0.85), colour=TEXT["north"]),
+        Label(r"$q_b$", at=STRIP[-1] + (0, 0, -0.85), colour=TEXT["north"]),
+        Label(r"$t=\frac{1}{2}$", at=STRIP[2] + (0, 0, -0.85), colour=TEXT["grey"], size=0.8),
+    ]
+    return Stage(objects=objects, labels=labels,
+                 camera=Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=16),
+                 caption="the great circle through q_a, q_b is an ellipse in their plane, centred at 0")
