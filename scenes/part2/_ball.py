@@ -5,6 +5,8 @@ vector part (q1, q2, q3); q0 = ±√(1 − |q|²) is kept as a colour, warm (pal
 (palette.SOUTH) for q0 < 0.
 """
 
+from dataclasses import replace
+
 import numpy as np
 
 from pipeline.algebra import projections
@@ -97,10 +99,11 @@ def dashed(start, end, dashes=9, radius=0.01, material="ghost", fill=0.55):
     return out
 
 
-def steady_camera(camera: Camera, points, aspect: float = 16 / 9) -> Camera:
-    """`camera` placed once to fit `points` (all steps' geometry), so a multi-step figure keeps its
-    framing from step to step instead of re-fitting each image (every preset is 16:9)."""
-    return camera.fitted(np.asarray(points, float), aspect)
+def steady_camera(camera: Camera, points) -> Camera:
+    """`camera` fitted to `points` (all steps' geometry) rather than to each step's own, so a
+    multi-step figure keeps its framing from step to step at any preset's aspect."""
+    pts = np.asarray(points, float)
+    return replace(camera, frame=tuple(map(tuple, pts[:: max(1, len(pts) // 4000)])))
 
 
 def sphere_points(centre=(0.0, 0.0, 0.0), radius=1.0, n=200) -> np.ndarray:

@@ -330,3 +330,11 @@ def test_hopf_fibres_over_a_latitude_lie_on_its_torus():
     np.testing.assert_allclose(np.hypot(rho - major, x[..., 0]), minor, atol=1e-9)
     np.testing.assert_allclose(m.M @ [1.0, 0, 0], [0, 0, -1])  # drawn with that axis vertical
     assert np.isclose(np.linalg.det(m.M), 1.0)
+
+
+@pytest.mark.parametrize("fig_id", ["part2/rotation_line", "part2/splines", "part2/knot_quaternion_map"])
+def test_multi_step_figures_keep_one_view(fig_id):
+    spec = REG.figures[fig_id]
+    stages = [spec.stage(k) for k in range(spec.steps)]
+    for aspect in (16 / 9, 4 / 3):
+        assert len({s.placed_camera(aspect).origin for s in stages}) == 1
