@@ -1,0 +1,39 @@
+"""Every registered figure: builds, is finite, and keeps its labels inside the frame."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from pipeline.build.executor import image_title
+from pipeline.build.registry import discover
+from pipeline.render.labels import draw_overlay
+from pipeline.stage import Stage
+
+REG = discover()
+STEPS = [(fid, k) for fid, spec in sorted(REG.figures.items()) if fid.startswith("part") for k in range(spec.steps)]
+
+
+def test_every_part_has_figures_and_no_module_failed():
+    assert not REG.import_errors, REG.import_errors
+    parts = {fid.split("/")[0] for fid, _ in STEPS}
+    assert parts == {"part1", "part2", "part3", "part4"}
+
+
+@pytest.mark.parametrize("fig_id,step", STEPS)
+def test_stage_is_finite_and_labels_are_in_frame(fig_id, step):
+    stage = REG.figures[fig_id].stage(step)
+    assert isinstance(stage, Stage) and stage.objects
+    for s in stage.objects:
+        assert np.all(np.isfinite(s.mesh.vertices)), s.name
+    for w, h in ((320, 180), (1920, 1080)):
+        cam = stage.placed_camera(w / h)
+        if stage.labels:
+            uvz = cam.project(np.array([lab.at for lab in stage.labels]), w, h)
+            assert np.all(uvz[:, 2] > 0), "a label is behind the camera"
+            assert np.all((uvz[:, 0] >= 0) & (uvz[:, 0] <= w) & (uvz[:, 1] >= 0) & (uvz[:, 1] <= h))
+        # The overlay draws every label, title and caption without warnings (nothing skipped or cut).
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            draw_overlay(np.zeros((h, w, 3), np.uint8), stage, cam, title=image_title(REG.figures[fig_id], step),
+                         caption=stage.caption)
