@@ -1,0 +1,81 @@
+"""The quaternion Gauss map of a framed curve, and the "sliding rings" of admissible frames.
+
+Left: a helix tubed with its parallel-transport frames (green, stripe along N).  Right: the
+frames' sign-continuous quaternions q(s) in the ball of vector parts (q1, q2, q3), coloured
+by hemisphere.  At a few samples, the fibre q(s)(cos φ/2, sin φ/2, 0, 0), 0 ≤ φ < 4π: every
+frame with the same tangent T(s) (the frame spun by φ about T), a great circle of S³ that
+projects to an ellipse through q(s).  As s runs, the ring slides along the curve.
+"""
+
+import numpy as np
+
+from pipeline.algebra import curves
+from pipeline.scene import (
+    Camera,
+    Label,
+    Stage,
+    curve_tube,
+    figure,
+    frame_tube,
+    frames,
+    great_circle,
+    marker,
+    triad,
+)
+
+from ._common import INK, STRIPE, ball_curve, ball_points, ball_shell
+
+STEPS = 3
+_H = curves.helix(a=0.6, b=0.28, turns=2.0)
+_T0 = _H.tangent(0.0)
+# A fixed rotation that lays the helix on its side with its first tangent along x̂, so that its
+# first parallel-transport frame is the identity and the Gauss map starts at the ball's centre.
+TURN = np.array([_T0, np.cross([1.0, 0.0, 0.0], _T0), [1.0, 0.0, 0.0]])
+HELIX = curves.Curve("helix on its side", lambda t, k: _H.derivative(t, k) @ TURN.T, _H.domain)
+S = HELIX.parameters(361)
+RING_AT = (55, 130, 245)  # sample indices of the rings, one per step
+PHI = np.linspace(0.0, 4 * np.pi, 240, endpoint=False)
+# View at right angles to the helix's axis (b, a, 0)/|.|, which then runs across the image.
+AXIS = np.array([0.28, 0.6, 0.0]) / np.hypot(0.28, 0.6)
+AZIMUTH = np.degrees(np.arctan2(AXIS[1], AXIS[0])) - 90.0
+CURVE_AT = -2.3 * AXIS
+BALL_AT = 1.55 * AXIS
+BALL = 1.25  # drawn radius of the unit ball
+
+
+def gauss_map():
+    """Parallel-transport framing of the helix: Framing(q (n, 4) sign-continuous, frames)."""
+    return frames.parallel_transport_ode(HELIX, S, initial_normal=(0.0, 1.0, 0.0))
+
+
+def ring(k):
+    """The fibre over T(s_k): q(s_k)(cos φ/2, sin φ/2, 0, 0) for φ in [0, 4π), shape (m, 4)."""
+    return frames.tangent_fibre(gauss_map().q[RING_AT[k]], PHI)
+
+
+@figure("part3/gauss_map_rings", title="The quaternion Gauss map and its sliding rings", steps=STEPS)
+def gauss_map_rings(step):
+    g = gauss_map()
+    pts = CURVE_AT + HELIX(S) - HELIX(S).mean(axis=0)
+    i = RING_AT[step]
+    t_i = g.frames[i][:, 0]
+    objects = [
+        frame_tube(pts, g.frames, radius=0.075, material="parallel", stripe=STRIPE),
+        triad(g.frames[i], origin=pts[i], length=0.55, radius=0.022),
+        great_circle(t_i, radius=0.42, center=pts[i], tube_radius=0.016, material="angle"),
+        ball_shell(BALL_AT, BALL),
+        ball_curve(g.q, BALL_AT, BALL, radius=0.045),
+        marker(ball_points(g.q[i:i + 1], BALL_AT, BALL)[0], radius=0.07),
+    ]
+    objects.append(curve_tube(ball_points(ring(step), BALL_AT, BALL), radius=0.016, closed=True, material="angle"))
+    x_i = ball_points(g.q[i:i + 1], BALL_AT, BALL)[0]
+    labels = [
+        Label(r"$\hat{\mathbf{T}}$", at=pts[i] + 0.72 * t_i, colour=INK["T"], size=0.85),
+        Label(r"$\phi$", at=pts[i] + 0.55 * g.frames[i][:, 2] + 0.3 * g.frames[i][:, 1], colour=INK["angle"],
+              size=0.85),
+        Label(r"$q(s)$", at=x_i + (0.0, 0.0, 0.3), size=0.9),
+        Label(r"$q = 1$", at=BALL_AT + (0.0, 0.0, -0.22), colour=INK["curve"], size=0.7),
+    ]
+    return Stage(objects=objects, labels=labels,
+                 camera=Camera.looking_at(target=(0, 0, 0), azimuth=AZIMUTH + 28, elevation=26),
+                 caption=f"s = {S[i]:.2f}: the ring q(s)(cos φ/2, sin φ/2, 0, 0) = all frames with tangent T(s)")
