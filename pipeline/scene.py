@@ -19,6 +19,7 @@ from pipeline.geometry import (
     disc,
     frame_tube,
     great_circle,
+    grid_surface,
     marker,
     plate,
     ribbon,
@@ -31,6 +32,6 @@ from pipeline.stage import Camera, Label, Stage
 
 __all__ = [
     "Camera", "Label", "Shape", "Stage", "angle_arc", "arc_midpoint", "arrow", "complex2d", "curve_tube",
-    "disc", "figure", "frame_tube", "frames", "great_circle", "marker", "palette", "plate", "quaternion", "ribbon",
-    "shell", "sphere", "sphere_curve", "triad",
+    "disc", "figure", "frame_tube", "frames", "great_circle", "grid_surface", "marker", "palette", "plate",
+    "quaternion", "ribbon", "shell", "sphere", "sphere_curve", "triad",
 ]

@@ -10,7 +10,7 @@ per-vertex linear-RGB ``Shape.colours``.
 from pipeline.geometry.export import export
 from pipeline.geometry.glyphs import angle_arc, arc_midpoint, arrow, marker, revolve, triad
 from pipeline.geometry.shape import Shape, flatten
-from pipeline.geometry.surfaces import disc, great_circle, plate, shell, sphere, sphere_curve, torus
+from pipeline.geometry.surfaces import disc, great_circle, grid_surface, plate, shell, sphere, sphere_curve, torus
 from pipeline.geometry.tubes import curve_tube, frame_tube, ribbon
 
 __all__ = [
@@ -24,6 +24,7 @@ __all__ = [
     "flatten",
     "frame_tube",
     "great_circle",
+    "grid_surface",
     "marker",
     "plate",
     "revolve",

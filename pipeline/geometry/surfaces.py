@@ -187,3 +187,35 @@ def plate(centre, across, up, width, height, thickness=0.015, material="ghost", 
             faces += [[base, base + 1, base + 2], [base, base + 2, base + 3]]
     mesh = trimesh.Trimesh(np.array(verts), np.array(faces), process=False, validate=False)
     return Shape(mesh, material, np.array(norms), None, name)
+
+
+def grid_surface(points, material="curve", colours=None, wrap_u: bool = False, wrap_v: bool = False,
+                 name: str = "grid_surface") -> Shape:
+    """Triangulate points (nu, nv, 3) on a parameter grid; colours (nu, nv, 3) linear RGB or None.
+
+    wrap_u / wrap_v join the last row / column to the first (the grid then must not repeat
+    them).  Smooth shading from trimesh's area-weighted vertex normals, oriented away from the
+    grid's centroid on average (right for closed surfaces such as tori).
+    """
+    p = np.asarray(points, dtype=np.float64)
+    if p.ndim != 3 or p.shape[2] != 3 or p.shape[0] < 2 or p.shape[1] < 2:
+        raise ValueError(f"grid_surface needs points of shape (nu >= 2, nv >= 2, 3), got {p.shape}")
+    if not np.all(np.isfinite(p)):
+        raise ValueError("grid_surface: points must be finite")
+    nu, nv = p.shape[:2]
+    idx = np.arange(nu * nv).reshape(nu, nv)
+    iu = np.arange(nu if wrap_u else nu - 1)
+    iv = np.arange(nv if wrap_v else nv - 1)
+    a = idx[iu[:, None], iv[None, :]]
+    b = idx[(iu[:, None] + 1) % nu, iv[None, :]]
+    c = idx[(iu[:, None] + 1) % nu, (iv[None, :] + 1) % nv]
+    d = idx[iu[:, None], (iv[None, :] + 1) % nv]
+    faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
+    verts = p.reshape(-1, 3)
+    mesh = trimesh.Trimesh(verts, faces, process=False, validate=False)
+    normals = np.asarray(mesh.vertex_normals)
+    if np.sum(normals * (verts - verts.mean(axis=0))) < 0:
+        mesh = trimesh.Trimesh(verts, faces[:, ::-1], process=False, validate=False)
+        normals = np.asarray(mesh.vertex_normals)
+    cols = None if colours is None else np.asarray(colours, dtype=np.float64).reshape(-1, 3)
+    return Shape(mesh, material, normals, cols, name)

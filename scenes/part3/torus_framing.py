@@ -13,10 +13,9 @@ become the torus's slanted Villarceau circles: great circles of S³.
 import numpy as np
 
 from pipeline.algebra import projections, quaternion, surface_frames
-from pipeline.scene import Camera, Label, Stage, curve_tube, figure, palette, triad
+from pipeline.scene import Camera, Label, Stage, curve_tube, figure, grid_surface, palette, triad
 
 from ._common import INK, hemisphere_colours
-from ._surface import grid_surface
 
 R_MAJOR, R_MINOR = 1.0, 0.4
 SURFACE = surface_frames.torus_coordinate_frames(R_MAJOR, R_MINOR, n_u=145, n_v=73)  # u, v in [0, 2π]

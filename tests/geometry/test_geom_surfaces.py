@@ -116,3 +116,17 @@ def test_plate(solid):
         plate((0, 0, 0), (1, 0, 0), (2, 0, 0), 1, 1)
     with pytest.raises(ValueError, match="width"):
         plate((0, 0, 0), (1, 0, 0), (0, 1, 0), 0, 1)
+
+
+def test_grid_surface_torus_is_a_closed_outward_solid(solid):
+    from pipeline.geometry import grid_surface
+
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 48, endpoint=False), np.linspace(0, 2 * np.pi, 24, endpoint=False),
+                       indexing="ij")
+    R, r = 1.0, 0.3
+    pts = np.stack([(R + r * np.cos(v)) * np.cos(u), (R + r * np.cos(v)) * np.sin(u), r * np.sin(v)], -1)
+    s = grid_surface(pts, wrap_u=True, wrap_v=True)
+    m = solid(s)
+    assert m.volume == pytest.approx(2 * np.pi**2 * R * r**2, rel=0.02)
+    with pytest.raises(ValueError, match="shape"):
+        grid_surface(np.zeros((3, 3)))
