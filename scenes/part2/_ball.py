@@ -9,8 +9,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from pipeline.algebra import projections
-from pipeline.scene import Camera, curve_tube, great_circle, palette, shell
+from pipeline.geometry.ball import ball_outline, ball_points, hemisphere_colours, signed_pieces, split_by_sign
+from pipeline.scene import Camera, curve_tube
+
+__all__ = ["ball_outline", "ball_points", "hemisphere_colours", "signed_pieces", "split_by_sign"]
 
 # Label text colours: darker shades of the palette colours, readable on the light studio.
 TEXT = {
@@ -25,67 +27,9 @@ def unit(v) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
-def hemisphere_colours(sign) -> np.ndarray:
-    """(n,) signs of q0 (+1 / −1, as `projections.ball` returns them) -> (n, 3) linear RGB."""
-    s = np.asarray(sign, dtype=float)
-    return np.where(s[:, None] >= 0, np.array(palette.NORTH), np.array(palette.SOUTH))
-
-
 def hemisphere(sign) -> str:
     """The palette material of a hemisphere sign."""
     return "north" if sign >= 0 else "south"
-
-
-def ball_points(q, centre=(0.0, 0.0, 0.0), radius=1.0):
-    """Unit quaternions (n, 4) -> (points (n, 3) in the drawn ball, q0 signs (n,))."""
-    x, sign = projections.ball(q)
-    return np.asarray(centre, float) + radius * x, sign
-
-
-def split_by_sign(sign):
-    """Index ranges [(start, stop, sign)] of the runs where the sign of q0 is constant (stop exclusive)."""
-    s = np.asarray(sign)
-    cuts = np.flatnonzero(s[1:] != s[:-1]) + 1
-    starts = np.concatenate([[0], cuts])
-    stops = np.concatenate([cuts, [len(s)]])
-    return [(int(a), int(b), float(s[a])) for a, b in zip(starts, stops, strict=True)]
-
-
-def signed_pieces(q, tol=1e-9):
-    """A sampled quaternion curve (n, 4) cut where q0 changes sign: [(ball points (m, 3), sign)].
-
-    The sign changes where the curve crosses q0 = 0, which the ball shows as the boundary sphere: the
-    crossing point (q0 = 0 on the chord between the two samples, renormalized, so |x| = 1) ends one piece
-    and starts the next, so each piece runs up to the boundary and the next leaves from the same point.
-    """
-    q = np.asarray(q, dtype=float)
-    x, sign = projections.ball(q)
-    pieces = []
-    runs = split_by_sign(sign)
-    crossings = []
-    for (_, b, _), _next in zip(runs[:-1], runs[1:], strict=True):
-        i = b - 1
-        t = q[i, 0] / (q[i, 0] - q[i + 1, 0])
-        c = (1 - t) * q[i] + t * q[i + 1]
-        crossings.append(c[1:] / np.linalg.norm(c[1:]))
-    for k, (a, b, s) in enumerate(runs):
-        pts = [x[a:b]]
-        if k > 0 and np.linalg.norm(crossings[k - 1] - x[a]) > tol:
-            pts.insert(0, crossings[k - 1][None])
-        if k < len(runs) - 1 and np.linalg.norm(crossings[k] - x[b - 1]) > tol:
-            pts.append(crossings[k][None])
-        pieces.append((np.concatenate(pts), s))
-    return pieces
-
-
-def ball_outline(centre=(0.0, 0.0, 0.0), radius=1.0, equator="ghost", tube_radius=0.008):
-    """The see-through boundary sphere of a ball plus its equator (a depth cue) in `equator`'s material
-    (None: no equator); a hemisphere's ball gets its colour on the equator, "north" or "south"."""
-    out = [shell(centre, radius, thickness=0.01 * radius, material="shell")]
-    if equator is not None:
-        out.append(great_circle((0, 0, 1), radius=radius, center=centre, tube_radius=tube_radius,
-                                material=equator))
-    return out
 
 
 def dashed(start, end, dashes=9, radius=0.01, material="ghost", fill=0.55):

@@ -2,7 +2,8 @@
 
 import numpy as np
 
-from pipeline.algebra import projections
+from pipeline.geometry import ball
+from pipeline.geometry.ball import hemisphere_colours
 from pipeline.scene import curve_tube, marker, palette, shell
 
 # Label (text) colours: darker sRGB versions of the palette, readable on the light backdrop.
@@ -16,16 +17,9 @@ INK = {
 STRIPE = palette.Material("plastic", palette.srgb_to_linear("#f4efe0"), roughness=0.3)
 
 
-def hemisphere_colours(q) -> np.ndarray:
-    """(n, 4) unit quaternions -> (n, 3) linear RGB: palette.NORTH where q0 >= 0, SOUTH where q0 < 0."""
-    _, sign = projections.ball(q)
-    return np.where(sign[:, None] > 0, palette.NORTH, palette.SOUTH)
-
-
 def ball_points(q, center=(0.0, 0.0, 0.0), scale: float = 1.0) -> np.ndarray:
     """The spherical projection of S³ to the unit ball (vector part), placed at `center`, scaled."""
-    x, _ = projections.ball(q)
-    return np.asarray(center, float) + scale * x
+    return ball.ball_points(q, center, scale)[0]
 
 
 def ball_curve(q, center=(0.0, 0.0, 0.0), scale: float = 1.0, radius: float = 0.02, closed: bool = False,
