@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pipeline import palette
+import pipeline.palette as palette
 from pipeline.algebra import projections
 from pipeline.geometry.surfaces import great_circle, shell
 
