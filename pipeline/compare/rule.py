@@ -36,8 +36,11 @@ class Rule:
         return out
 
 
-# Calibrated on two seeds of every figure at the ci preset (see README "Image regression").
-RULE = Rule(flip_mean=0.06, flip_p999=0.45, pixel_tol=24, share=0.01)
+# Calibrated with bench/calibrate_diff.py: every figure and step at the ci preset rendered with two
+# seeds (74 images).  Worst noise floor: mean FLIP 0.041, FLIP p99.9 0.278, 1.58% of pixels over
+# 24/255.  Planted changes (tests/compare/test_rule.py) reach FLIP p99.9 0.76-0.87.  Thresholds sit
+# 1.6-1.9x above the noise floor and below every planted change.
+RULE = Rule(flip_mean=0.07, flip_p999=0.45, pixel_tol=24, share=0.03)
 
 
 @dataclass
