@@ -54,6 +54,7 @@ update-refs: $(STAMP)
 bench: $(STAMP)
 	@$(PYTHON) bench/bench_algebra.py
 	@$(PYTHON) bench/bench_render.py
+	@$(PYTHON) bench/bench_render.py --figure 'part1/frames_2d#2' --figure 'part1/euler_axis#3'
 	@$(PYTHON) bench/bench_build.py
 	@$(PYTHON) bench/bench_deck.py
 

@@ -130,6 +130,8 @@ def final_run(stage, name: str, preset_name: str = "final") -> dict:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", choices=("tube", "shell"), default="tube")
+    ap.add_argument("--figure", action="append", default=[], metavar="ID[#STEP]",
+                    help="benchmark a registered figure (step 1-based) instead of --scene; repeatable")
     ap.add_argument("--quick", action="store_true", help="curve up to 64 spp only")
     ap.add_argument("--no-curve", action="store_true")
     ap.add_argument("--no-final", action="store_true")
@@ -140,14 +142,25 @@ def main(argv=None) -> None:
     size = tuple(int(v) for v in args.size.lower().split("x"))
     pr.select_variant()
     print("variant:", pr.variant_info())
-    stage = tube_scene() if args.scene == "tube" else shell_scene()
-    stage_nolabels = stage  # labels are drawn after rendering and do not change the pixels compared
-    if not args.no_curve:
-        print(f"curve at {size[0]}x{size[1]} vs {REF_SPP} spp denoised reference ({args.scene} scene):")
-        spps = [int(v) for v in args.spp.split(",")]
-        curve(stage_nolabels, args.scene, [s for s in spps if not args.quick or s <= 64], size)
-    if not args.no_final:
-        final_run(stage, args.scene, args.final_preset)
+    if args.figure:
+        from pipeline.build.registry import discover
+
+        reg = discover()
+        stages = []
+        for item in args.figure:
+            fig_id, _, step = item.partition("#")
+            stages.append((item, reg.figures[fig_id].stage(int(step or 1) - 1)))
+    else:
+        stages = [(args.scene, tube_scene() if args.scene == "tube" else shell_scene())]
+    for name, stage in stages:
+        # labels are drawn after rendering and do not change the pixels compared
+        if not args.no_curve:
+            print(f"curve at {size[0]}x{size[1]} vs {REF_SPP} spp denoised reference ({name}):")
+            spps = [int(v) for v in args.spp.split(",")]
+            curve(stage, name.replace("/", "_").replace("#", "_"), [s for s in spps if not args.quick or s <= 64],
+                  size)
+        if not args.no_final:
+            final_run(stage, name.replace("/", "_").replace("#", "_"), args.final_preset)
 
 
 if __name__ == "__main__":
