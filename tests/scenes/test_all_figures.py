@@ -23,7 +23,7 @@ def test_every_part_has_figures_and_no_module_failed():
 @pytest.mark.parametrize("fig_id,step", STEPS)
 def test_stage_is_finite_and_labels_are_in_frame(fig_id, step):
     stage = REG.figures[fig_id].stage(step)
-    assert isinstance(stage, Stage) and stage.objects
+    assert isinstance(stage, Stage) and stage.objects and stage.labels and stage.caption
     for s in stage.objects:
         assert np.all(np.isfinite(s.mesh.vertices)), s.name
     for w, h in ((320, 180), (1920, 1080)):

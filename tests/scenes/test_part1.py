@@ -45,13 +45,9 @@ def has_arrow(stage, start, end, material, tol=1e-6):
 
 @pytest.mark.parametrize("fig_id,steps", sorted(PART1.items()))
 def test_every_part1_figure_exists_and_builds(fig_id, steps):
+    """The figure exists with its steps (tests/scenes/test_all_figures.py builds every step)."""
     spec = REG.figures[fig_id]
     assert spec.steps == steps and spec.title
-    for k in range(steps):
-        stage = spec.stage(k)
-        assert stage.objects and stage.labels
-        for shape in stage.objects:
-            assert np.all(np.isfinite(shape.mesh.vertices))
 
 
 def test_frames_2d_arrows_are_the_integrated_frames():

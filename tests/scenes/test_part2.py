@@ -41,13 +41,9 @@ def same_rotation(p, q, atol=1e-9):
 
 @pytest.mark.parametrize("fig_id,steps", sorted(PART2.items()))
 def test_every_part2_figure_exists_and_builds(fig_id, steps):
+    """The figure exists with its steps (tests/scenes/test_all_figures.py builds every step)."""
     spec = REG.figures[fig_id]
     assert spec.steps == steps and spec.title
-    for k in range(steps):
-        stage = spec.stage(k)
-        assert stage.objects and stage.labels and stage.caption
-        for shape in stage.objects:
-            assert np.all(np.isfinite(shape.mesh.vertices))
 
 
 # ------------------------------------------------------------------------------------------ sphere_projection

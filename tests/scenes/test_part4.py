@@ -58,13 +58,9 @@ def has_marker(stage, centre, material, tol=1e-9):
 
 @pytest.mark.parametrize("fig_id,steps", sorted(PART4.items()))
 def test_every_part4_figure_exists_and_builds(fig_id, steps):
+    """The figure exists with its steps (tests/scenes/test_all_figures.py builds every step)."""
     spec = REG.figures[fig_id]
     assert spec.steps == steps and spec.title
-    for k in range(steps):
-        stage = spec.stage(k)
-        assert stage.objects and stage.labels and stage.caption
-        for shape in stage.objects:
-            assert np.all(np.isfinite(shape.mesh.vertices))
 
 
 # ------------------------------------------------------------------------------------------- reflection
