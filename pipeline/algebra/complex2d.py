@@ -127,19 +127,7 @@ def rotate_point(ab, xy) -> np.ndarray:
     Equals ``frame_matrix(ab) @ xy`` (so for a non-unit ``(a, b)`` the result is scaled by ``a² + b²``).
     """
     ab = _as_pairs(ab)
-    xy = _as_pairs(xy, "xy")
-    a = ab[..., 0]
-    b = ab[..., 1]
-    c = a * a - b * b
-    s = 2.0 * a * b
-    x = xy[..., 0]
-    y = xy[..., 1]
-    re = c * x - s * y
-    im = s * x + c * y
-    out = np.empty(re.shape + (2,))
-    out[..., 0] = re
-    out[..., 1] = im
-    return out
+    return multiply(multiply(ab, ab), _as_pairs(xy, "xy"))
 
 
 def ode_rhs(ab, kappa) -> np.ndarray:
