@@ -6,6 +6,7 @@ import json
 import time
 import traceback
 import zlib
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
@@ -161,8 +162,10 @@ class Builder:
         paths = image_paths(self.preset.key, spec.id, step, self.root)
         paths["png"].parent.mkdir(parents=True, exist_ok=True)
         tw = time.perf_counter()
-        write_exr(paths["exr"], result)
-        write_png(paths["png"], rgb)
+        with ThreadPoolExecutor(max_workers=1) as pool:  # EXR compression and PNG encoding overlap
+            exr = pool.submit(write_exr, paths["exr"], result)
+            write_png(paths["png"], rgb)
+            exr.result()
         timings["write"] = time.perf_counter() - tw + timings.pop("overlay")
         return timings
 

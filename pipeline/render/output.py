@@ -1,7 +1,8 @@
 """Files: a multi-layer EXR of a RenderResult, sRGB PNGs.  Every write is atomic.
 
-EXR channels (float32, ZIP): R G B (denoised colour, linear), albedo.R/G/B,
-normal.X/Y/Z, depth.Z, and raw.R/G/B (the noisy colour) when include_raw=True.
+EXR channels (ZIP): R G B (denoised colour, linear, float32), albedo.R/G/B and normal.X/Y/Z
+(half floats: denoiser guides), depth.Z (float32), and raw.R/G/B (the noisy colour) when
+include_raw=True.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ _LAYERS = {  # result attribute -> EXR channel names
     "raw_color": ("raw.R", "raw.G", "raw.B"),
 }
 
+# The denoiser's guides need no more than half precision (and halve the file); colour and depth stay float.
+HALF_LAYERS = ("albedo", "normal")
 TONEMAP_KNEE = 0.9  # linear value where the soft shoulder starts (the studio background sits below it)
 WHITEN_START = 1.6  # brightest channel above which colours blend towards white (highlights)
 WHITEN_SPAN = 1.5
@@ -87,8 +90,9 @@ def write_exr(path: str | os.PathLike, result, include_raw: bool = False, metada
             shape = a.shape[:2]
         elif a.shape[:2] != shape:
             raise ValueError(f"{layer} is {a.shape[:2]}, but colour is {shape}")
+        dtype = np.float16 if layer in HALF_LAYERS else np.float32
         for i, name in enumerate(names):
-            channels[name] = np.ascontiguousarray(a[..., i])
+            channels[name] = np.ascontiguousarray(a[..., i], dtype=dtype)
     header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
     for k, v in (metadata or {}).items():
         header[str(k)] = str(v)

@@ -149,8 +149,10 @@ def test_exr_round_trip_all_layers(tube_renders, pr, tmp_path):
     _, a, _, _ = tube_renders
     path = pr.write_exr(tmp_path / "fig.exr", a, include_raw=True, metadata={"preset": a.preset.key})
     back = pr.read_exr(path)
-    for layer in ("color", "albedo", "normal", "depth", "raw_color"):
+    for layer in ("color", "depth", "raw_color"):
         assert np.array_equal(back[layer], getattr(a, layer)), layer
+    for layer in ("albedo", "normal"):  # half-float guides
+        assert np.array_equal(back[layer], getattr(a, layer).astype(np.float16).astype(np.float32)), layer
     assert back["header"]["preset"] == "ci"
     assert {"R", "G", "B", "albedo.R", "normal.X", "depth.Z"} <= set(back["channels"])
     assert [p.name for p in tmp_path.iterdir()] == ["fig.exr"]  # no temp files left
