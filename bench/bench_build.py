@@ -31,7 +31,9 @@ def noop_build(quality: str) -> float:
     return best
 
 
-def final_split(fig_id: str = "part1/euler_axis", step: int = 1) -> None:
+def final_split(fig_id: str = "part1/euler_axis") -> None:
+    """A `final` slide's time split, as in a batch build: step 1 warms the process (imports, fonts,
+    kernel compiles for this resolution), step 2 is measured; both are printed."""
     from pipeline.build.executor import Builder
     from pipeline.build.registry import discover
     from pipeline.render import get_preset
@@ -39,15 +41,16 @@ def final_split(fig_id: str = "part1/euler_axis", step: int = 1) -> None:
     spec = discover().figures[fig_id]
     with tempfile.TemporaryDirectory() as tmp:
         b = Builder(get_preset("final"), root=Path(tmp))
-        t0 = time.perf_counter()
-        outcome = b._one(spec, step, b.source_key(spec))
-        total = time.perf_counter() - t0
-    t = outcome.timings
-    core = t.get("render", 0) + t.get("aov", 0) + t.get("denoise", 0)
-    print(f"final 1920x1080 {fig_id} step {step + 1}: {total:.1f}s total (target <= 60 s)")
-    for k, v in sorted(t.items(), key=lambda kv: -kv[1]):
-        print(f"  {k:10s} {v:7.2f}s  {100 * v / total:5.1f}%")
-    print(f"  render + aov + denoise = {100 * core / total:.1f}% of the total (target >= 90%)")
+        for step, what in ((0, "cold process"), (1, "warm, as in a batch")):
+            t0 = time.perf_counter()
+            outcome = b._one(spec, step, b.source_key(spec))
+            total = time.perf_counter() - t0
+            t = outcome.timings
+            core = t.get("render", 0) + t.get("aov", 0) + t.get("denoise", 0)
+            print(f"final 1920x1080 {fig_id} step {step + 1} ({what}): {total:.1f}s total (target <= 60 s)")
+            for k in ("geometry", "convert", "load", "render", "aov", "denoise", "write"):
+                print(f"  {k:10s} {t.get(k, 0.0):7.2f}s  {100 * t.get(k, 0.0) / total:5.1f}%")
+            print(f"  render + aov + denoise = {100 * core / total:.1f}% of the total (target >= 90%)")
 
 
 if __name__ == "__main__":
