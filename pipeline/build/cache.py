@@ -25,8 +25,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 PIPELINE = ROOT / "pipeline"
 # Sources whose edits can change pixels (render, geometry, algebra, palette, stage).
-_OUTPUT_SOURCES = ("algebra", "geometry", "render", "palette.py", "stage.py")
-_RENDER_SOURCES = ("render", "palette.py", "stage.py")
+OUTPUT_SOURCES = ("algebra", "geometry", "render", "palette.py", "stage.py")
+RENDER_SOURCES = ("render", "palette.py", "stage.py")  # what turns a scene into pixels
 
 
 def _hash_tree(h, parts) -> None:
@@ -41,7 +41,7 @@ def _hash_tree(h, parts) -> None:
 _tree_cache: dict[tuple, str] = {}
 
 
-def code_digest(parts=_OUTPUT_SOURCES) -> str:
+def code_digest(parts=OUTPUT_SOURCES) -> str:
     """Hash of pipeline source files (computed once per process)."""
     parts = tuple(parts)
     if parts not in _tree_cache:

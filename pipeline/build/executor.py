@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
 
-from pipeline.build.cache import ROOT, Manifest, code_digest, combine, stage_digest
+from pipeline.build.cache import RENDER_SOURCES, ROOT, Manifest, code_digest, combine, stage_digest
 from pipeline.build.registry import FigureSpec
 
 FIGURES = ROOT / "figures"
@@ -83,7 +83,7 @@ class Builder:
         return combine("source", spec.source_digest(), code_digest(), *self._common)
 
     def content_key(self, spec: FigureSpec, stage) -> str:
-        render_code = code_digest(("render", "palette.py", "stage.py"))
+        render_code = code_digest(RENDER_SOURCES)
         return combine("content", stage_digest(stage), spec.title, spec.source_digest(), render_code, *self._common)
 
     def build(self, specs: list[FigureSpec]) -> BuildReport:
