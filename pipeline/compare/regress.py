@@ -83,12 +83,12 @@ def _compare_one(fig_id, step, rule, figures, references, img_dir) -> Row:
     ref_path = reference_path(fig_id, step, references)
     stem = f"{fig_id.replace('/', '__')}__{step + 1}"
     row = Row(fig_id, step, "pass")
-    if new_path.exists():
-        shutil.copyfile(new_path, img_dir / f"{stem}_new.png")
-        row.images["new"] = f"img/{stem}_new.png"
     if ref_path.exists():
         shutil.copyfile(ref_path, img_dir / f"{stem}_ref.png")
         row.images["reference"] = f"img/{stem}_ref.png"
+    if new_path.exists():
+        shutil.copyfile(new_path, img_dir / f"{stem}_new.png")
+        row.images["new"] = f"img/{stem}_new.png"
     if not new_path.exists():
         row.status, row.reasons = "render failed", ["no image was rendered"]
         return row

@@ -79,3 +79,12 @@ def test_stale_steps_are_reported(tmp_path):
         p.parent.mkdir(parents=True, exist_ok=True)
         p.write_bytes(b"")
     assert stale_references({spec.id: spec}, refs) == ["part9/two step 3"]
+
+
+def test_report_shows_reference_then_new_then_diffs(tmp_path):
+    figs, refs = tmp_path / "figures", tmp_path / "refs"
+    spec = _spec(tmp_path, "order")
+    build = Builder(get_preset("ci"), root=figs).build([spec])
+    update_references([spec], build, references=refs, figures=figs)
+    report = run_diff([spec], {spec.id: spec}, figures=figs, references=refs, report_dir=tmp_path / "diff")
+    assert list(report.rows[0].images) == ["reference", "new", "diff ×8", "FLIP"]
