@@ -36,7 +36,7 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("-q", "--quality", default="final", help="preset: ci, draft or final (default: final)")
     b.add_argument("--width", type=int, help="override the preset's width (pixels)")
     b.add_argument("--height", type=int, help="override the preset's height (pixels)")
-    b.add_argument("--spp", type=int, help="override the preset's samples per pixel (a power of two)")
+    b.add_argument("--spp", type=int, help="override the preset's samples per pixel (a power of four: 4, 16, 64, ...)")
     b.add_argument("--force", action="store_true", help="re-render even when the cache is fresh")
     b.add_argument("--no-progress", action="store_true", help="plain log lines instead of a progress bar")
     d = sub.add_parser("diff", help="render at the ci preset and compare with tests/reference (HTML report)")
