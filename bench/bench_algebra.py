@@ -20,16 +20,23 @@ timing (``Rotation.from_quat`` is not timed; ours takes plain arrays).  Rows:
 
 ratio = scipy time / our time (> 1 means ours is faster); verdict PASS when ratio >= 1.
 ``--strict`` makes the exit status 1 when any row is SLOWER (timings on shared machines are noisy).
+
+``to_matrix`` ends in a small BLAS product; OpenBLAS may split it over cores, which scipy's
+loop does not.  So that the comparison is one core against one core, the benchmark sets
+``OPENBLAS_NUM_THREADS=1`` unless the caller already set it (the header prints the value).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy loads OpenBLAS
+
+import numpy as np  # noqa: E402
 
 _ROOT = str(Path(__file__).resolve().parents[1])
 if _ROOT not in sys.path:
@@ -96,7 +103,7 @@ def main(argv=None) -> int:
     ]
 
     print(f"n = {n:,} random unit quaternions, best of {args.repeat}; numpy {np.__version__}, "
-          f"scipy {__import__('scipy').__version__}")
+          f"scipy {__import__('scipy').__version__}; OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}")
     head = (f"{'op':<12} {'ours [s]':>9} {'ours [M/s]':>10} {'scipy [s]':>10} {'scipy [M/s]':>11} "
             f"{'ratio':>7}  {'verdict':<7} {'max|diff|':>9}")
     print(head)

@@ -242,33 +242,39 @@ def to_axis_angle(q):
     return axis, angle
 
 
-def _to_matrix_kernel(q, out):
-    q0, q1, q2, q3 = q.T
-    o = out.reshape(-1, 9).T  # o[3*row + col] is a strided view of entry (row, col)
-    a0 = q0 * q0
-    a1 = q1 * q1
-    a2 = q2 * q2
-    a3 = q3 * q3
-    t1 = q1 + q1
-    t2 = q2 + q2
-    t3 = q3 + q3
-    x01 = t1 * q0
-    x02 = t2 * q0
-    x03 = t3 * q0
-    x12 = t1 * q2
-    x13 = t1 * q3
-    x23 = t2 * q3
-    np.subtract(x12, x03, out=o[1])
-    np.add(x13, x02, out=o[2])
-    np.add(x12, x03, out=o[3])
-    np.subtract(x23, x01, out=o[5])
-    np.subtract(x13, x02, out=o[6])
-    np.add(x23, x01, out=o[7])
-    u = a0 - a3
-    w = a1 - a2
-    np.add(u, w, out=o[0])  # q0² + q1² - q2² - q3²
-    np.subtract(u, w, out=o[4])  # q0² - q1² + q2² - q3²
-    np.subtract(a0 + a3, a1 + a2, out=o[8])  # q0² - q1² - q2² + q3²
+#: ``R3(q)`` as a linear map of the ten products ``[q0², q1², q2², q3², q0q1, q0q2, q0q3, q1q2,
+#: q1q3, q2q3]``: row ``3*r + c`` holds the coefficients of entry ``(r, c)``.  Every coefficient is
+#: 0, ±1 or ±2, so the products and sums are those of the seed's formula, to rounding.
+_R3_OF_PRODUCTS = np.array(
+    [
+        # q0²  q1²  q2²  q3²  q0q1 q0q2 q0q3 q1q2 q1q3 q2q3
+        [1, 1, -1, -1, 0, 0, 0, 0, 0, 0],  # q0²+q1²-q2²-q3²
+        [0, 0, 0, 0, 0, 0, -2, 2, 0, 0],  # 2q1q2-2q0q3
+        [0, 0, 0, 0, 0, 2, 0, 0, 2, 0],  # 2q1q3+2q0q2
+        [0, 0, 0, 0, 0, 0, 2, 2, 0, 0],  # 2q1q2+2q0q3
+        [1, -1, 1, -1, 0, 0, 0, 0, 0, 0],  # q0²-q1²+q2²-q3²
+        [0, 0, 0, 0, -2, 0, 0, 0, 0, 2],  # 2q2q3-2q0q1
+        [0, 0, 0, 0, 0, -2, 0, 0, 2, 0],  # 2q1q3-2q0q2
+        [0, 0, 0, 0, 2, 0, 0, 0, 0, 2],  # 2q2q3+2q0q1
+        [1, -1, -1, 1, 0, 0, 0, 0, 0, 0],  # q0²-q1²-q2²+q3²
+    ],
+    dtype=np.float64,
+).T.copy()
+
+
+def _to_matrix_kernel(q, out, qt, x):
+    """``R3`` of one block ``q`` (k, 4) into ``out`` (k, 3, 3); ``qt`` (4, k), ``x`` (10, k) are scratch.
+
+    The ten products are formed as contiguous rows (fast numpy loops), then one BLAS product
+    ``x.T @ _R3_OF_PRODUCTS`` combines them and writes the rows of ``out`` directly; separate
+    element-wise sums into the strided entries of ``out`` were the slow part.
+    """
+    np.copyto(qt, q.T)
+    np.multiply(qt, qt, out=x[0:4])
+    np.multiply(qt[1:4], qt[0], out=x[4:7])
+    np.multiply(qt[1], qt[2:4], out=x[7:9])
+    np.multiply(qt[2], qt[3], out=x[9])
+    np.matmul(x.T, _R3_OF_PRODUCTS, out=out.reshape(-1, 9))
 
 
 def to_matrix(q) -> np.ndarray:
@@ -284,9 +290,13 @@ def to_matrix(q) -> np.ndarray:
     q = _as_float(q, 4, "q")
     lead = q.shape[:-1]
     qf = q.reshape(-1, 4)
-    out = np.empty((qf.shape[0], 3, 3))
-    for s in _blocks(out.shape[0]):
-        _to_matrix_kernel(qf[s], out[s])
+    n = qf.shape[0]
+    out = np.empty((n, 3, 3))
+    k = min(n, _BLOCK)
+    qt, x = np.empty((4, k)), np.empty((10, k))
+    for s in _blocks(n):
+        m = s.stop - s.start
+        _to_matrix_kernel(qf[s], out[s], qt[:, :m], x[:, :m])
     return out.reshape(lead + (3, 3))
 
 

@@ -745,3 +745,15 @@ def test_broadcasting_shapes_and_blocks():
     np.testing.assert_array_equal(Q.slerp(many, many[::-1], t)[::997], [Q.slerp(a, b, s) for a, b, s in pairs])
     # integer and list inputs are accepted
     assert np.array_equal(Q.multiply([1, 0, 0, 0], [0, 1, 0, 0]), [0.0, 1, 0, 0])
+
+
+def test_to_matrix_of_strided_and_fortran_ordered_input():
+    """The blocked kernel reads any memory layout: views give the same matrices as copies."""
+    rng = np.random.default_rng(29)
+    base = rng.normal(size=(2 * 9001, 4))
+    want = Q.to_matrix(np.ascontiguousarray(base[::-2]))
+    np.testing.assert_array_equal(Q.to_matrix(base[::-2]), want)
+    np.testing.assert_array_equal(Q.to_matrix(np.asfortranarray(base[::-2])), want)
+    stack = np.moveaxis(base[: 3 * 6000].reshape(4, 3, 6000)[::-1], 0, -1)  # (3, 6000, 4), strided
+    np.testing.assert_array_equal(Q.to_matrix(stack), Q.to_matrix(np.ascontiguousarray(stack)))
+    np.testing.assert_allclose(want, seed_R3_q(base[::-2]), rtol=1e-13, atol=1e-12)
