@@ -186,59 +186,87 @@ def stereographic(q) -> np.ndarray:
 
     Rotation by ``theta`` about ``n`` -> ``tan(theta/4) n``: the identity at the origin, half turns on the
     unit sphere, ``-1`` at infinity.  Conformal; circles on S³ map to circles (or lines, for circles
-    through ``-1``).  ``q = -1`` raises ValueError (precisely: ``q0 < 0`` and ``|q_vec|²`` is 0 in float64,
-    which includes ``|q_vec| < ~1e-154``); points near ``-1`` give large finite points, accurate to rounding
-    (for ``q0 < 0`` the value is computed as ``q_vec (1 - q0) / |q_vec|²``).
+    through ``-1``).  Points near ``-1`` give large finite points, accurate to rounding: for ``q0 < 0``
+    the value is computed as ``q̂_vec (1 - q0) / |q_vec|`` (on S³, ``1 + q0 = |q_vec|² / (1 - q0)``),
+    which neither cancels nor squares a tiny ``|q_vec|``.  ``q = -1`` raises ValueError -- precisely,
+    ``q0 < 0`` with an image too far out for float64 (``|q_vec| = 0``, or below about ``1e-308``).
     """
     q = _as_unit(q, 4, "q")
     w = q[..., 0]
     v = q[..., 1:]
-    vsq = np.einsum("...i,...i->...", v, v)
-    pole = (vsq == 0.0) & (w < 0.0)
-    if np.any(pole):
-        idx = tuple(int(i) for i in np.argwhere(pole)[0])
-        raise ValueError(f"q = -1 (at index {idx}) is the projection centre: its stereographic image is at infinity")
-    # 1 + q0, computed without cancellation: for q0 < 0 it equals |v|² / (1 - q0) on S³
-    with np.errstate(divide="ignore", invalid="ignore"):
-        denom = np.where(w >= 0.0, 1.0 + w, vsq / np.where(w >= 0.0, 1.0, 1.0 - w))
-    return v / denom[..., None]
+    nv = np.hypot(np.hypot(v[..., 0], v[..., 1]), v[..., 2])
+    south = w < 0.0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        length = (1.0 - w) / nv  # |x| on the south side
+        pole = south & ~np.isfinite(length)
+        if np.any(pole):
+            idx = tuple(int(i) for i in np.argwhere(pole)[0])
+            raise ValueError(
+                f"q = -1 (at index {idx}) is the projection centre: its stereographic image is at infinity"
+            )
+        far_side = v / nv[..., None] * length[..., None]
+        near_side = v / (1.0 + w)[..., None]
+    return np.where(south[..., None], far_side, near_side)
 
 
 def inverse_stereographic(x) -> np.ndarray:
     """Inverse of :func:`stereographic`: ``q = ((1 - |x|²), 2 x) / (1 + |x|²)``, shape ``(..., 4)``.
 
     ``x``: finite points ``(..., 3)`` (non-finite entries raise ValueError; infinity is not representable).
+    Outside the unit ball the same values are computed from ``t = 1/|x|`` (``q0 = (t² - 1)/(t² + 1)``,
+    ``q_vec = x̂ 2t/(1 + t²)``), so points far out (``|x|`` up to the float64 maximum) come back near
+    ``-1`` instead of overflowing ``|x|²``.
     """
     x = _as_array(x, 3, "x")
-    r2 = np.einsum("...i,...i->...", x, x)
-    out = np.empty(x.shape[:-1] + (4,))
-    out[..., 0] = (1.0 - r2) / (1.0 + r2)
-    out[..., 1:] = x * (2.0 / (1.0 + r2))[..., None]
+    r = np.hypot(np.hypot(x[..., 0], x[..., 1]), x[..., 2])
+    far = r > 1.0
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        r2 = r * r
+        t = 1.0 / r
+        t2 = t * t
+        out = np.empty(x.shape[:-1] + (4,))
+        out[..., 0] = np.where(far, (t2 - 1.0) / (t2 + 1.0), (1.0 - r2) / (1.0 + r2))
+        scale = np.where(far, 2.0 * t / (1.0 + t2), 2.0 / (1.0 + r2))
+    out[..., 1:] = (x / np.where(far, r, 1.0)[..., None]) * scale[..., None]
     return out
 
 
 def gnomonic(q) -> np.ndarray:
     """Gnomonic (central) projection ``x = q_vec / q0 = tan(theta/2) n``, shape ``(..., 3)``.
 
-    Great circles of S³ map to straight lines; ``q`` and ``-q`` give the same point.  ``q0 = 0`` exactly
-    (a half turn, on the plane at infinity) raises ValueError.
+    Great circles of S³ map to straight lines; ``q`` and ``-q`` give the same point.  A half turn
+    (``q0 = 0``, on the plane at infinity) raises ValueError -- precisely, any ``q0`` so small that
+    ``q_vec / q0`` is beyond the largest float64.
     """
     q = _as_unit(q, 4, "q")
     w = q[..., 0]
-    zero = w == 0.0
-    if np.any(zero):
-        idx = tuple(int(i) for i in np.argwhere(zero)[0])
-        raise ValueError(f"q0 = 0 at index {idx}: a half turn maps to the plane at infinity under gnomonic projection")
-    return q[..., 1:] / w[..., None]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        x = q[..., 1:] / w[..., None]
+    bad = ~np.isfinite(x).all(axis=-1)
+    if np.any(bad):
+        idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise ValueError(
+            f"q0 = {w[idx]:.3g} at index {idx}: a half turn maps to the plane at infinity under gnomonic projection"
+        )
+    return x
 
 
 def inverse_gnomonic(x) -> np.ndarray:
-    """Inverse of :func:`gnomonic` with the representative ``q0 > 0``: ``(1, x) / sqrt(1 + |x|²)``."""
+    """Inverse of :func:`gnomonic` with the representative ``q0 > 0``: ``(1, x) / sqrt(1 + |x|²)``.
+
+    Outside the unit ball it is evaluated as ``(t, x̂) / sqrt(1 + t²)`` with ``t = 1/|x|``, so
+    ``|x|`` up to the float64 maximum does not overflow.
+    """
     x = _as_array(x, 3, "x")
+    r = np.hypot(np.hypot(x[..., 0], x[..., 1]), x[..., 2])
+    far = r > 1.0
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        t = np.where(far, 1.0 / r, r)  # min(|x|, 1/|x|)
+        root = np.sqrt(1.0 + t * t)
     out = np.empty(x.shape[:-1] + (4,))
-    out[..., 0] = 1.0
-    out[..., 1:] = x
-    return out / np.sqrt(1.0 + np.einsum("...i,...i->...", x, x))[..., None]
+    out[..., 0] = np.where(far, t, 1.0) / root
+    out[..., 1:] = x / (np.where(far, r, 1.0) * root)[..., None]
+    return out
 
 
 # ----------------------------------------------------------------------------------------------

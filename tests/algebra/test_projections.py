@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from pipeline.algebra import projections as P
@@ -162,16 +162,33 @@ def test_stereographic_round_trip():
 
 @settings(max_examples=200, deadline=None)
 @given(unit_quaternions)
+@example(np.array([-1.0, 0.0, 0.0, 5.63832857e-162]))  # |q_vec|² is subnormal: found by hypothesis
 def test_stereographic_round_trip_property(q):
-    if q[0] < 0 and q[1:] @ q[1:] == 0.0:  # q = -1 (to float64 precision): the projection centre
+    vlen = np.hypot.reduce(q[1:])  # not linalg.norm: its squares underflow
+    if q[0] < 0 and vlen < 2.0 / np.finfo(float).max:  # q = -1 to float64: image beyond the largest float
         with pytest.raises(ValueError, match="projection centre"):
             P.stereographic(q)
         return
-    if q[0] < -1 + 1e-6:  # the image is huge; round trip still holds, test relative error below
+    x = P.stereographic(q)
+    assert np.all(np.isfinite(x))
+    np.testing.assert_allclose(P.inverse_stereographic(x), q, rtol=1e-12, atol=1e-12)
+    if q[0] < -1 + 1e-6:  # near the centre: the image is huge; the tiny q_vec comes back to rounding
+        np.testing.assert_allclose(np.hypot.reduce(x), (1 - q[0]) / vlen, rtol=1e-13)
+        np.testing.assert_allclose(P.inverse_stereographic(x)[1:], q[1:], rtol=1e-12, atol=0)
+
+
+def test_stereographic_far_from_the_origin_does_not_overflow():
+    for vlen in (1e-3, 1e-100, 1e-160, 1e-200, 1e-300):
+        q = np.array([-np.sqrt(1 - vlen**2), 0.0, vlen * 0.6, vlen * 0.8])
         x = P.stereographic(q)
-        np.testing.assert_allclose(P.inverse_stereographic(x), q, atol=1e-9)
-        return
-    np.testing.assert_allclose(P.inverse_stereographic(P.stereographic(q)), q, atol=1e-12)
+        np.testing.assert_allclose(np.hypot.reduce(x), (1 - q[0]) / vlen, rtol=1e-14)
+        np.testing.assert_allclose(P.inverse_stereographic(x), q, rtol=1e-14, atol=0)
+    back = P.inverse_stereographic([[1e308, 1e308, 0.0], [-1e200, 0.0, 0.0]])
+    np.testing.assert_allclose(back[:, 0], -1.0, rtol=0, atol=0)
+    np.testing.assert_allclose(back[0, 1:], [np.sqrt(2) / 1.4142135623730951e308] * 2 + [0], rtol=1e-14)
+    np.testing.assert_allclose(back[1, 1:], [-2e-200, 0, 0], rtol=1e-14)
+    with pytest.raises(ValueError, match="projection centre"):
+        P.stereographic([-1.0, 0.0, 0.0, 1e-320])
 
 
 @settings(max_examples=100, deadline=None)
@@ -263,6 +280,18 @@ def test_gnomonic_maps_rotation_to_tan_half_angle_times_axis_and_ignores_sign():
     np.testing.assert_allclose(P.gnomonic(q), np.tan(theta / 2)[:, None] * n, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(P.gnomonic(-q), P.gnomonic(q), rtol=1e-15)
     np.testing.assert_allclose(P.inverse_gnomonic(P.gnomonic(q)), q * np.sign(q[:, :1]), atol=1e-12)
+
+
+def test_gnomonic_near_the_plane_at_infinity_does_not_overflow():
+    for w in (1e-3, 1e-100, 1e-200, 1e-300):
+        q = np.array([w, 0.6 * np.sqrt(1 - w * w), -0.8 * np.sqrt(1 - w * w), 0.0])
+        x = P.gnomonic(q)
+        np.testing.assert_allclose(np.hypot.reduce(x), np.sqrt(1 - w * w) / w, rtol=1e-14)
+        np.testing.assert_allclose(P.inverse_gnomonic(x), q, rtol=1e-14, atol=0)
+    np.testing.assert_allclose(P.inverse_gnomonic([3e307, 4e307, 0.0]), [2e-308, 0.6, 0.8, 0.0], rtol=1e-14)
+    for w in (0.0, 1e-320):
+        with pytest.raises(ValueError, match="plane at infinity"):
+            P.gnomonic([w, 0.0, 0.0, 1.0])
 
 
 def test_gnomonic_maps_great_circles_to_straight_lines():
