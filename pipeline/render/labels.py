@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -23,6 +24,7 @@ CAPTION_HEIGHT = 0.040
 CAPTION_MIN_PX = 11
 HALO = (1.0, 1.0, 1.0, 0.85)  # light outline so text reads on dark tubes and on the floor
 MARGIN = 0.025  # of the image height, around title and caption
+MAX_NUDGE = 1.6  # a label makes way for others by at most this many label sizes
 MATH_FONTSET = "dejavusans"
 
 
@@ -73,16 +75,32 @@ def label_px(height: int, size: float = 1.0) -> float:
     return max(LABEL_MIN_PX, LABEL_HEIGHT * height) * float(size)
 
 
-def _paste(canvas, patch: np.ndarray, x0: float, y0: float) -> None:
-    """Alpha-composite a patch with its top-left at (x0, y0), shifted to stay inside the frame."""
-    from PIL import Image
+@dataclass(frozen=True)
+class Placed:
+    """One piece of overlay text as laid out: its raster ``patch`` (h, w, 4) with top-left (x, y).
 
-    W, H = canvas.size
-    patch = np.ascontiguousarray(patch[:H, :W])
+    kind: "label", "title" or "caption".  ``box`` is (x0, y0, x1, y1) in pixels, exclusive end.
+    """
+
+    kind: str
+    text: str
+    patch: np.ndarray
+    x: int
+    y: int
+
+    @property
+    def box(self) -> tuple[int, int, int, int]:
+        h, w = self.patch.shape[:2]
+        return (self.x, self.y, self.x + w, self.y + h)
+
+
+def _place(kind: str, text: str, patch: np.ndarray, x0: float, y0: float, W: int, H: int) -> Placed:
+    """A patch with its top-left at (x0, y0), shifted to stay inside the W x H frame."""
+    patch = patch[:H, :W]
     h, w = patch.shape[:2]
     x = min(max(int(round(x0)), 0), W - w)
     y = min(max(int(round(y0)), 0), H - h)
-    canvas.alpha_composite(Image.fromarray(patch, "RGBA"), dest=(x, y))
+    return Placed(kind, text, patch, x, y)
 
 
 def _fitting_patch(text: str, px: float, colour: str, weight: str, max_width: float) -> np.ndarray:
@@ -97,20 +115,28 @@ def _fitting_patch(text: str, px: float, colour: str, weight: str, max_width: fl
     return patch
 
 
-def draw_overlay(rgb8: np.ndarray, stage=None, camera=None, title: str | None = None,
-                 caption: str | None = None) -> np.ndarray:
-    """Draw the stage's labels (projected with `camera`), a title (top-left) and a caption
-    (bottom centre; default stage.caption) onto an (H, W, 3) uint8 image; returns a new image.
+def layout_overlay(size: tuple[int, int], stage=None, camera=None, title: str | None = None,
+                   caption: str | None = None) -> list[Placed]:
+    """Where every label, the title (top-left) and the caption (bottom centre; default
+    stage.caption) go on an image of ``size = (W, H)`` pixels, labels projected with ``camera``.
 
+    Labels never cover the title, the caption or an earlier label when a free spot lies within
+    MAX_NUDGE label sizes of where they were put; they move the least distance that clears.
     Labels behind the camera or outside the frame are skipped with a warning.
     """
-    from PIL import Image
-
-    img = np.asarray(rgb8)
-    if img.dtype != np.uint8 or img.ndim != 3 or img.shape[2] != 3:
-        raise ValueError(f"draw_overlay needs an (H, W, 3) uint8 image, got {img.dtype} {img.shape}")
-    H, W = img.shape[:2]
-    canvas = Image.fromarray(img, "RGB").convert("RGBA")
+    W, H = size
+    fixed = []  # title and caption first: labels make way for them
+    if caption is None and stage is not None:
+        caption = getattr(stage, "caption", "") or None
+    margin = MARGIN * H
+    if title:
+        patch = _fitting_patch(title, max(TITLE_MIN_PX, TITLE_HEIGHT * H), "#1a1a1a", "bold", W - 2.4 * margin)
+        fixed.append(_place("title", title, patch, margin * 1.2, margin, W, H))
+    if caption:
+        patch = _fitting_patch(caption, max(CAPTION_MIN_PX, CAPTION_HEIGHT * H), "#333333", "normal",
+                               W - 2.4 * margin)
+        fixed.append(_place("caption", caption, patch, (W - patch.shape[1]) / 2, H - margin - patch.shape[0], W, H))
+    placed = []
     labels = list(getattr(stage, "labels", []) or [])
     if labels:
         if camera is None:
@@ -120,25 +146,66 @@ def draw_overlay(rgb8: np.ndarray, stage=None, camera=None, title: str | None = 
             where = np.round(np.asarray(lab.at, dtype=float), 3).tolist()
             if not (np.isfinite(u) and np.isfinite(v)) or z <= 0:
                 warnings.warn(f"label {lab.text!r} at {where} is behind the camera; skipped", RuntimeWarning,
-                              stacklevel=2)
+                              stacklevel=3)
                 continue
             if not (0 <= u <= W and 0 <= v <= H):
                 warnings.warn(f"label {lab.text!r} at {where} projects outside the frame "
-                              f"({u:.0f}, {v:.0f}) of {W}x{H}; skipped", RuntimeWarning, stacklevel=2)
+                              f"({u:.0f}, {v:.0f}) of {W}x{H}; skipped", RuntimeWarning, stacklevel=3)
                 continue
             px = label_px(H, lab.size)
             patch = text_patch(lab.text, px, lab.colour)
             dx, dy = lab.offset
             cx, cy = u + dx * px, v - dy * px
-            _paste(canvas, patch, cx - patch.shape[1] / 2, cy - patch.shape[0] / 2)
-    if caption is None and stage is not None:
-        caption = getattr(stage, "caption", "") or None
-    margin = MARGIN * H
-    if title:
-        patch = _fitting_patch(title, max(TITLE_MIN_PX, TITLE_HEIGHT * H), "#1a1a1a", "bold", W - 2.4 * margin)
-        _paste(canvas, patch, margin * 1.2, margin)
-    if caption:
-        patch = _fitting_patch(caption, max(CAPTION_MIN_PX, CAPTION_HEIGHT * H), "#333333", "normal",
-                               W - 2.4 * margin)
-        _paste(canvas, patch, (W - patch.shape[1]) / 2, H - margin - patch.shape[0])
+            item = _place("label", lab.text, patch, cx - patch.shape[1] / 2, cy - patch.shape[0] / 2, W, H)
+            placed.append(_make_way(item, placed + fixed, px * MAX_NUDGE, W, H))
+    return placed + fixed
+
+
+def _overlap(a: tuple, b: tuple) -> int:
+    """Area in pixels shared by two boxes (x0, y0, x1, y1)."""
+    w = min(a[2], b[2]) - max(a[0], b[0])
+    h = min(a[3], b[3]) - max(a[1], b[1])
+    return max(w, 0) * max(h, 0)
+
+
+def _make_way(item: Placed, others: list[Placed], reach: float, W: int, H: int) -> Placed:
+    """``item`` moved by the least distance (at most ``reach`` px) that clears every box in
+    ``others``; if no such spot exists, the position that overlaps least."""
+
+    def clash(cand: Placed) -> int:
+        return sum(_overlap(cand.box, o.box) for o in others)
+
+    if not others or clash(item) == 0:
+        return item
+    best, best_clash = item, clash(item)
+    step = max(1.0, reach / 24)
+    for k in range(1, 25):
+        r = k * step
+        for ax, ay in _DIRECTIONS:
+            cand = _place(item.kind, item.text, item.patch, item.x + ax * r, item.y + ay * r, W, H)
+            c = clash(cand)
+            if c == 0:
+                return cand
+            if c < best_clash:
+                best, best_clash = cand, c
+    return best
+
+
+#: Directions tried when a label makes way: vertical first (labels are wide and short).
+_DIRECTIONS = [(0, -1), (0, 1), (1, 0), (-1, 0), (0.7, -0.7), (-0.7, -0.7), (0.7, 0.7), (-0.7, 0.7)]
+
+
+def draw_overlay(rgb8: np.ndarray, stage=None, camera=None, title: str | None = None,
+                 caption: str | None = None) -> np.ndarray:
+    """Draw the stage's labels, a title and a caption (see :func:`layout_overlay`) onto an
+    (H, W, 3) uint8 image; returns a new image."""
+    from PIL import Image
+
+    img = np.asarray(rgb8)
+    if img.dtype != np.uint8 or img.ndim != 3 or img.shape[2] != 3:
+        raise ValueError(f"draw_overlay needs an (H, W, 3) uint8 image, got {img.dtype} {img.shape}")
+    H, W = img.shape[:2]
+    canvas = Image.fromarray(img, "RGB").convert("RGBA")
+    for item in layout_overlay((W, H), stage, camera, title, caption):
+        canvas.alpha_composite(Image.fromarray(np.ascontiguousarray(item.patch), "RGBA"), dest=(item.x, item.y))
     return np.asarray(canvas.convert("RGB"))

@@ -82,8 +82,8 @@ def _left():
         Label(r"$\mathbf{v}$", at=LEFT + 1.18 * vw, colour=INK_X),
         Label(r"$R\mathbf{v}\tilde{R}$", at=LEFT + 1.22 * rvw, colour=INK_IMAGE),
         Label(r"$\theta$", at=arc_midpoint(normal, THETA, radius=0.62, start=vw, center=LEFT), colour=INK_ANGLE),
-        Label(r"$\mathrm{Cl}(2)^+\cong\mathbb{C}$:  $\mathbf{e}_{12}^2=-1$", at=LEFT - 1.55 * E2_WORLD, size=0.9),
-        Label(r"$R=e^{-\mathbf{e}_{12}\theta/2}\ \leftrightarrow\ e^{-i\theta/2}$", at=LEFT - 1.95 * E2_WORLD,
+        Label(r"$\mathrm{Cl}(2)^+\cong\mathbb{C}$:  $\mathbf{e}_{12}^2=-1$", at=LEFT - 1.5 * E2_WORLD, size=0.9),
+        Label(r"$R=e^{-\mathbf{e}_{12}\theta/2}\ \leftrightarrow\ e^{-i\theta/2}$", at=LEFT - 2.0 * E2_WORLD,
               size=0.8),
     ]
     return objects, labels
@@ -108,9 +108,9 @@ def _right():
         Label(r"$R\mathbf{v}\tilde{R}$", at=RIGHT + 1.25 * rv, colour=INK_IMAGE),
         Label(r"$\theta$", at=arc_midpoint(N3, THETA, radius=0.95, start=v, center=RIGHT), colour=INK_ANGLE),
         Label(r"$R\,\mathbf{e}_i\tilde{R}$", at=FRAME_AT + (0.0, 0.0, -0.95), colour=INK, size=0.85),
-        Label(r"$\mathrm{Cl}(3)^+\cong\mathbb{H}$", at=(RIGHT + FRAME_AT) / 2 - 1.55 * E2_WORLD, size=0.9),
+        Label(r"$\mathrm{Cl}(3)^+\cong\mathbb{H}$", at=(RIGHT + FRAME_AT) / 2 - 1.5 * E2_WORLD, size=0.9),
         Label(r"$i=\mathbf{e}_3\mathbf{e}_2,\ j=\mathbf{e}_1\mathbf{e}_3,\ k=\mathbf{e}_2\mathbf{e}_1$",
-              at=(RIGHT + FRAME_AT) / 2 - 1.95 * E2_WORLD, size=0.8),
+              at=(RIGHT + FRAME_AT) / 2 - 2.0 * E2_WORLD, size=0.8),
     ]
     return objects, labels
 

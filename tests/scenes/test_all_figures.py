@@ -1,5 +1,6 @@
 """Every registered figure: builds, is finite, and keeps its labels inside the frame."""
 
+import itertools
 import warnings
 
 import numpy as np
@@ -7,7 +8,7 @@ import pytest
 
 from pipeline.build.executor import image_title
 from pipeline.build.registry import discover
-from pipeline.render.labels import draw_overlay
+from pipeline.render.labels import draw_overlay, layout_overlay
 from pipeline.stage import Stage
 
 REG = discover()
@@ -37,3 +38,17 @@ def test_stage_is_finite_and_labels_are_in_frame(fig_id, step):
             warnings.simplefilter("error")
             draw_overlay(np.zeros((h, w, 3), np.uint8), stage, cam, title=image_title(REG.figures[fig_id], step),
                          caption=stage.caption)
+
+
+@pytest.mark.parametrize("fig_id,step", STEPS)
+def test_no_text_covers_other_text(fig_id, step):
+    """At the ci, draft and final sizes no label box (halo included) touches another label, the
+    title or the caption -- the layout nudges labels apart, and scenes leave it room to."""
+    stage = REG.figures[fig_id].stage(step)
+    for w, h in ((320, 180), (960, 540), (1920, 1080)):
+        items = layout_overlay((w, h), stage, stage.placed_camera(w / h),
+                               title=image_title(REG.figures[fig_id], step), caption=stage.caption)
+        for a, b in itertools.combinations(items, 2):
+            (ax0, ay0, ax1, ay1), (bx0, by0, bx1, by1) = a.box, b.box
+            shared = max(min(ax1, bx1) - max(ax0, bx0), 0) * max(min(ay1, by1) - max(ay0, by0), 0)
+            assert shared == 0, f"{w}x{h}: {a.kind} {a.text!r} overlaps {b.kind} {b.text!r} by {shared} px"
