@@ -97,10 +97,13 @@ def _blocks(n: int):
 
 
 def _check_nonzero(nrm: np.ndarray, what: str = "quaternion") -> None:
-    """Raise if any norm in ``nrm`` is zero."""
+    """Raise if any norm in ``nrm`` is zero, or not finite (a NaN or infinite component)."""
     zero = nrm == 0.0
     if np.any(zero):
         raise ValueError(f"zero {what} at index {_first_index(zero)} (its norm is 0)")
+    bad = ~np.isfinite(nrm)
+    if np.any(bad):
+        raise ValueError(f"{what} at index {_first_index(bad)} has a NaN or infinite component")
 
 
 def _norm4(q: np.ndarray) -> np.ndarray:
@@ -180,7 +183,7 @@ def norm(q) -> np.ndarray:
 
 
 def normalize(q) -> np.ndarray:
-    """``q / |q|``.  Raises ValueError for a zero quaternion (anywhere in a stack)."""
+    """``q / |q|``.  Raises ValueError for a zero or non-finite quaternion (anywhere in a stack)."""
     q = _as_float(q, 4, "q")
     n = _norm4(q)
     _check_nonzero(n)
@@ -190,11 +193,12 @@ def normalize(q) -> np.ndarray:
 def inverse(q) -> np.ndarray:
     """Multiplicative inverse ``q̄ / |q|²`` (equals ``q̄`` for unit ``q``).
 
-    Raises ValueError for a zero quaternion.
+    Raises ValueError for a zero or non-finite quaternion.
     """
     q = _as_float(q, 4, "q")
-    n = _norm4(q)[..., None]
+    n = _norm4(q)
     _check_nonzero(n)
+    n = n[..., None]
     return conjugate(q) / n / n
 
 

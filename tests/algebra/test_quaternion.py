@@ -646,6 +646,15 @@ def test_errors_zero_quaternion(fn):
         fn(stack)
 
 
+@pytest.mark.parametrize("fn", [Q.normalize, Q.inverse, Q.to_axis_angle, Q.log])
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_errors_non_finite_quaternion(fn, bad):
+    stack = np.tile([0.5, 0.5, 0.5, 0.5], (6, 1))
+    stack[3, 2] = bad
+    with pytest.raises(ValueError, match=r"quaternion at index \(3,\) has a NaN or infinite component"):
+        fn(stack)
+
+
 def test_errors_wrong_last_axis():
     four = r"shape \(\.\.\., 4\)"
     three = r"shape \(\.\.\., 3\)"
