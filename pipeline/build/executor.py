@@ -175,12 +175,20 @@ def image_title(spec: FigureSpec, step: int) -> str:
 
 
 def render_image(stage, preset, seed: int, title: str | None = None):
-    """Render a Stage and draw its labels, title and caption: (sRGB uint8 image, RenderResult, timings)."""
-    from pipeline.render import draw_overlay, render_stage, to_srgb
+    """Render a Stage and draw its labels, title and caption: (sRGB uint8 image, RenderResult, timings).
 
-    result = render_stage(stage, preset, seed=seed)
+    The text is laid out and rasterised in a worker thread while Mitsuba renders (it needs only
+    the placed camera), so a cold process pays its matplotlib start-up during the render.
+    """
+    from pipeline.render import layout_overlay, paste_overlay, render_stage, to_srgb
+
+    camera = stage.placed_camera(preset.width / preset.height)
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        text = pool.submit(layout_overlay, (preset.width, preset.height), stage, camera, title, stage.caption)
+        result = render_stage(stage, preset, seed=seed)
+        t0 = time.perf_counter()
+        items = text.result()
     timings = dict(result.timings)
-    t0 = time.perf_counter()
-    rgb = draw_overlay(to_srgb(result.color), stage, result.camera, title=title, caption=stage.caption)
+    rgb = paste_overlay(to_srgb(result.color), items)
     timings["overlay"] = time.perf_counter() - t0
     return rgb, result, timings

@@ -13,7 +13,7 @@ _variant.prepare_environment()
 # The heavy modules (mitsuba, drjit, trimesh, OpenEXR, matplotlib) load on first use, so
 # a no-op build that only needs `planned_variant` stays fast.
 _LAZY = {
-    "draw_overlay": "labels",
+    "draw_overlay": "labels", "layout_overlay": "labels", "paste_overlay": "labels",
     "read_exr": "output", "to_srgb": "output", "write_exr": "output", "write_png": "output",
     "PRESETS": "presets", "Preset": "presets", "get_preset": "presets",
     "RenderResult": "render", "render_stage": "render",
@@ -40,6 +40,8 @@ __all__ = [
     "RenderResult",
     "build_scene",
     "draw_overlay",
+    "layout_overlay",
+    "paste_overlay",
     "get_preset",
     "planned_variant",
     "read_exr",

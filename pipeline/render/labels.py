@@ -199,13 +199,23 @@ def draw_overlay(rgb8: np.ndarray, stage=None, camera=None, title: str | None = 
                  caption: str | None = None) -> np.ndarray:
     """Draw the stage's labels, a title and a caption (see :func:`layout_overlay`) onto an
     (H, W, 3) uint8 image; returns a new image."""
+    img = _check_image(rgb8)
+    return paste_overlay(img, layout_overlay((img.shape[1], img.shape[0]), stage, camera, title, caption))
+
+
+def paste_overlay(rgb8: np.ndarray, items: list[Placed]) -> np.ndarray:
+    """Alpha-composite laid-out text (from :func:`layout_overlay`) onto an (H, W, 3) uint8 image."""
     from PIL import Image
 
+    img = _check_image(rgb8)
+    canvas = Image.fromarray(img, "RGB").convert("RGBA")
+    for item in items:
+        canvas.alpha_composite(Image.fromarray(np.ascontiguousarray(item.patch), "RGBA"), dest=(item.x, item.y))
+    return np.asarray(canvas.convert("RGB"))
+
+
+def _check_image(rgb8) -> np.ndarray:
     img = np.asarray(rgb8)
     if img.dtype != np.uint8 or img.ndim != 3 or img.shape[2] != 3:
         raise ValueError(f"draw_overlay needs an (H, W, 3) uint8 image, got {img.dtype} {img.shape}")
-    H, W = img.shape[:2]
-    canvas = Image.fromarray(img, "RGB").convert("RGBA")
-    for item in layout_overlay((W, H), stage, camera, title, caption):
-        canvas.alpha_composite(Image.fromarray(np.ascontiguousarray(item.patch), "RGBA"), dest=(item.x, item.y))
-    return np.asarray(canvas.convert("RGB"))
+    return img
