@@ -69,6 +69,9 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=7, help="timed repeats, best is reported")
     ap.add_argument("--seed", type=int, default=20010812)
     ap.add_argument("--strict", action="store_true", help="exit with status 1 if any row is SLOWER")
+    ap.add_argument("--sizes", default="1000,10000,100000",
+                    help="comma-separated smaller n for an extra to_matrix table ('' for none); "
+                         "informational, not counted by --strict")
     args = ap.parse_args(argv)
     n = args.n
 
@@ -119,6 +122,15 @@ def main(argv=None) -> int:
               f"{ratio:7.2f}  {verdict:<7} {dev():9.1e}")
     ts = best_time(sp_slerp_class, max(1, args.repeat // 3))
     print(f"(reference) scipy Slerp on {2 * n:,} interleaved keys: {ts:.4f} s, {n / ts / 1e6:.2f} M/s")
+    sizes = [int(float(x)) for x in args.sizes.split(",") if x.strip()]
+    if sizes:
+        print("to_matrix by size (output in cache below ~10^6: scipy's fused loop leads there)")
+        for k in sizes:
+            pk, rk = p[:k], Rotation.from_quat(p[:k, [1, 2, 3, 0]])
+            reps = max(args.repeat, 10**6 // max(k, 1) // 10)
+            to = best_time(lambda pk=pk: Q.to_matrix(pk), reps)
+            ts = best_time(rk.as_matrix, reps)
+            print(f"  n = {k:>9,}: ours {to * 1e3:8.3f} ms, scipy {ts * 1e3:8.3f} ms, ratio {ts / to:5.2f}")
     return 1 if (slower and args.strict) else 0
 
 
