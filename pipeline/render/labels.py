@@ -169,25 +169,25 @@ def _overlap(a: tuple, b: tuple) -> int:
 
 
 def _make_way(item: Placed, others: list[Placed], reach: float, W: int, H: int) -> Placed:
-    """``item`` moved by the least distance (at most ``reach`` px) that clears every box in
-    ``others``; if no such spot exists, the position that overlaps least."""
+    """``item`` moved to the nearest spot tried (rings of up to 24 radii out to ``reach`` px, in
+    ``_DIRECTIONS``) that clears every box in ``others``; failing that, the spot that overlaps least."""
 
     def clash(cand: Placed) -> int:
         return sum(_overlap(cand.box, o.box) for o in others)
 
-    if not others or clash(item) == 0:
-        return item
     best, best_clash = item, clash(item)
-    step = max(1.0, reach / 24)
-    for k in range(1, 25):
-        r = k * step
+    rings = min(24, max(1, int(reach)))
+    for k in range(1, rings + 1):
+        if best_clash == 0:
+            break
+        r = reach * k / rings
         for ax, ay in _DIRECTIONS:
             cand = _place(item.kind, item.text, item.patch, item.x + ax * r, item.y + ay * r, W, H)
             c = clash(cand)
-            if c == 0:
-                return cand
             if c < best_clash:
                 best, best_clash = cand, c
+                if c == 0:
+                    break
     return best
 
 

@@ -91,7 +91,7 @@ def _spin3():
         Label(r"$1$", at=(0.0, 0.0, -0.17), size=0.8),
         Label(r"$\hat{\mathbf{n}}$", at=TRIAD_AT + 1.36 * AXIS, colour=INK_AXIS),
         Label(r"$\rho(R) = \rho(-R)$", at=TRIAD_AT + (0, 0, -1.05), colour=INK),
-        Label(r"Spin(3) $\cong S^3$", at=(0.0, 0.0, -1.3), colour=INK),
+        Label(r"Spin(3) $\cong S^3$", at=(0.0, 0.0, -1.36), colour=INK),
     ]
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=TRIAD_AT / 2, azimuth=VIEW_AZIMUTH, elevation=18),
