@@ -194,7 +194,7 @@ def stereographic(q) -> np.ndarray:
     q = _as_unit(q, 4, "q")
     w = q[..., 0]
     v = q[..., 1:]
-    nv = np.hypot(np.hypot(v[..., 0], v[..., 1]), v[..., 2])
+    nv = quaternion._norm3(v)  # no squares: no underflow for tiny |q_vec|
     south = w < 0.0
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         length = (1.0 - w) / nv  # |x| on the south side
@@ -218,7 +218,7 @@ def inverse_stereographic(x) -> np.ndarray:
     ``-1`` instead of overflowing ``|x|²``.
     """
     x = _as_array(x, 3, "x")
-    r = np.hypot(np.hypot(x[..., 0], x[..., 1]), x[..., 2])
+    r = quaternion._norm3(x)
     far = r > 1.0
     with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
         r2 = r * r
@@ -258,7 +258,7 @@ def inverse_gnomonic(x) -> np.ndarray:
     ``|x|`` up to the float64 maximum does not overflow.
     """
     x = _as_array(x, 3, "x")
-    r = np.hypot(np.hypot(x[..., 0], x[..., 1]), x[..., 2])
+    r = quaternion._norm3(x)
     far = r > 1.0
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
         t = np.where(far, 1.0 / r, r)  # min(|x|, 1/|x|)
