@@ -1,5 +1,5 @@
 # Front door.  `make figures` and `make test` work on a fresh machine: they set up
-# .venv (pinned packages) and a working libLLVM first (pipeline/build/bootstrap.sh).
+# .venv (pinned packages) and a working libLLVM first (scripts/bootstrap.sh).
 PYTHON  := .venv/bin/python
 STAMP   := .venv/.installed
 QUALITY ?= final
@@ -19,8 +19,8 @@ help:
 
 setup: $(STAMP)
 
-$(STAMP): requirements.lock pyproject.toml pipeline/build/bootstrap.sh
-	@bash pipeline/build/bootstrap.sh
+$(STAMP): requirements.lock pyproject.toml scripts/bootstrap.sh
+	@bash scripts/bootstrap.sh
 
 figures: $(STAMP)
 	@$(PYTHON) -m pipeline build $(FIG) --quality $(QUALITY) $(ARGS)
@@ -33,13 +33,13 @@ deck: $(STAMP)
 	@$(PYTHON) -m pipeline deck --quality $(QUALITY) $(ARGS)
 
 deck-pdf: $(STAMP)
-	@bash pipeline/build/bootstrap.sh
+	@bash scripts/bootstrap.sh
 	@$(PYTHON) -m pipeline deck --quality $(QUALITY) --pdf $(ARGS)
 
 # The whole suite: unit tests, then every figure rendered at the ci preset and
 # compared with tests/reference (report: figures/diff/index.html).
 test:
-	@bash pipeline/build/test.sh
+	@bash scripts/test.sh
 
 unit: $(STAMP)
 	@$(PYTHON) -m pytest -q tests
@@ -62,4 +62,4 @@ lint: $(STAMP)
 	@$(PYTHON) -m ruff check .
 
 clean:
-	@[ -x $(PYTHON) ] && $(PYTHON) -m pipeline clean || rm -rf figures/ci figures/draft figures/final
+	@if [ -x $(PYTHON) ]; then $(PYTHON) -m pipeline clean; else echo "no .venv, so nothing was rendered here: nothing to clean"; fi

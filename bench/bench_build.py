@@ -34,9 +34,9 @@ def noop_build(quality: str) -> float:
 def final_split(fig_id: str = "part1/euler_axis") -> None:
     """A `final` slide's time split, as in a batch build: step 1 warms the process (imports, fonts,
     kernel compiles for this resolution), step 2 is measured; both are printed."""
-    from pipeline.build.executor import Builder
-    from pipeline.build.registry import discover
-    from pipeline.render import get_preset
+    from pipeline.executor import Builder
+    from pipeline.figures import discover
+    from pipeline.presets import get_preset
 
     spec = discover().figures[fig_id]
     with tempfile.TemporaryDirectory() as tmp:

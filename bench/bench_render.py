@@ -143,7 +143,7 @@ def main(argv=None) -> None:
     pr.select_variant()
     print("variant:", pr.variant_info())
     if args.figure:
-        from pipeline.build.registry import discover
+        from pipeline.figures import discover
 
         reg = discover()
         stages = []

@@ -14,10 +14,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from pipeline.build.executor import image_title, render_image, seed_of  # noqa: E402
-from pipeline.build.registry import discover  # noqa: E402
 from pipeline.compare.rule import RULE, metrics  # noqa: E402
-from pipeline.render import get_preset  # noqa: E402
+from pipeline.executor import seed_of
+from pipeline.figures import discover  # noqa: E402
+from pipeline.presets import get_preset  # noqa: E402
+from pipeline.render import render_image  # noqa: E402
 
 SEED_OFFSET = 104729
 
@@ -30,8 +31,8 @@ def main(patterns: list[str]) -> int:
     for spec in reg.select(patterns or None):
         for step in range(spec.steps):
             stage = spec.stage(step)
-            a, _, _ = render_image(stage, preset, seed_of(spec.id, step), image_title(spec, step))
-            b, _, _ = render_image(stage, preset, seed_of(spec.id, step) + SEED_OFFSET, image_title(spec, step))
+            a, _, _ = render_image(stage, preset, seed_of(spec.id, step), spec.image_title(step))
+            b, _, _ = render_image(stage, preset, seed_of(spec.id, step) + SEED_OFFSET, spec.image_title(step))
             m, _ = metrics(a, b, RULE.pixel_tol)
             rows.append((f"{spec.id} step {step + 1}", m))
             print(f"{rows[-1][0]:44s} FLIP mean {m['flip_mean']:.4f}  p99.9 {m['flip_p999']:.3f}  "

@@ -1,4 +1,4 @@
-"""The deck's palette and material vocabulary, in one place (DESIGN.md §3).
+"""The deck's palette and material vocabulary, in one place (docs/design.md §3).
 
 Pure data with no dependencies, so every layer (geometry, render, scenes) names
 colours the same way.  Colours are *linear* RGB in [0, 1] (Mitsuba's working
@@ -18,16 +18,53 @@ from dataclasses import dataclass, replace
 RGB = tuple[float, float, float]
 
 
+def srgb_decode(c: float) -> float:
+    """One sRGB-encoded channel in [0, 1] -> linear (the IEC 61966-2-1 curve)."""
+    return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
+
+
+def linear_to_srgb(x):
+    """Linear values (any shape, numpy) -> sRGB-encoded values in [0, 1], clipped first."""
+    import numpy as np
+
+    x = np.clip(x, 0.0, 1.0)
+    return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
+
+
 def srgb_to_linear(hex_colour: str) -> RGB:
     """'#rrggbb' (sRGB, as designers pick colours) -> linear RGB triple."""
     h = hex_colour.lstrip("#")
     if len(h) != 6:
         raise ValueError(f"colour must be '#rrggbb', got {hex_colour!r}")
-    out = []
-    for i in range(0, 6, 2):
-        c = int(h[i : i + 2], 16) / 255.0
-        out.append(c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4)
-    return (out[0], out[1], out[2])
+    r, g, b = (srgb_decode(int(h[i : i + 2], 16) / 255.0) for i in range(0, 6, 2))
+    return (r, g, b)
+
+
+def to_hex(linear) -> str:
+    """Linear RGB triple -> '#rrggbb' (sRGB), the inverse of `srgb_to_linear` up to rounding."""
+    return "#" + "".join(f"{round(float(c) * 255):02x}" for c in linear_to_srgb(linear))
+
+
+# Label text: darker sRGB shades of the colours above, readable on the light studio backdrop.
+# `Label(colour=...)` takes these names (or an explicit '#rrggbb').
+TEXT: dict[str, str] = {
+    "T": "#a8200f", "N": "#1d7a45", "B": "#1f4f9e",
+    "axis": "#8a6a00", "angle": "#9c1046",
+    "north": "#b35900", "south": "#1b6b8f",
+    "frenet": "#1f4f9e", "parallel": "#1d7a45", "geodesic": "#b35900", "optimal": "#6c2c91",
+    "ink": "#1a1a1a", "grey": "#555555", "curve": "#3a3a44",
+    "vector": "#3a3a48", "image": "#5e2a80", "midway": "#8a5aa3", "mirror": "#3c6496",
+}
+
+
+def text_colour(colour: str) -> str:
+    """A label colour: a `TEXT` name ("T", "north", ...) or '#rrggbb' -> '#rrggbb'."""
+    if colour in TEXT:
+        return TEXT[colour]
+    h = str(colour)
+    if len(h) == 7 and h[0] == "#" and all(c in "0123456789abcdefABCDEF" for c in h[1:]):
+        return h
+    raise ValueError(f"label colour must be a palette text name ({', '.join(TEXT)}) or '#rrggbb', got {colour!r}")
 
 
 # Frame axes.

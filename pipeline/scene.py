@@ -9,7 +9,7 @@ shown; the pipeline renders, denoises, labels, writes and caches.
 
 from pipeline import palette
 from pipeline.algebra import complex2d, frames, quaternion
-from pipeline.build.registry import figure
+from pipeline.figures import figure
 from pipeline.geometry import (
     Shape,
     angle_arc,

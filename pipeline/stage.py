@@ -16,16 +16,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from pipeline.checks import as_vec3
 from pipeline.geometry.shape import Shape, flatten
-
-
-def _vec3(x, what: str) -> np.ndarray:
-    a = np.asarray(x, dtype=np.float64)
-    if a.shape == ():
-        a = np.full(3, float(a))
-    if a.shape != (3,) or not np.all(np.isfinite(a)):
-        raise ValueError(f"{what} must be a finite 3-vector, got {x!r}")
-    return a
+from pipeline.palette import text_colour
 
 
 @dataclass(frozen=True)
@@ -62,7 +55,7 @@ class Camera:
         points so that all steps of a figure share one view.  Straight down (|elevation|
         near 90) keeps +y up in the image for azimuth -90.
         """
-        t = _vec3(target, "camera target")
+        t = as_vec3(target, "camera target", allow_scalar=True)
         az, el = np.radians(azimuth), np.radians(elevation)
         d = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
         up = np.array([0.0, 0.0, 1.0])
@@ -152,21 +145,23 @@ class Label:
 
     text:   plain text or matplotlib mathtext such as r"$\\hat{\\mathbf{T}}$".
     at:     3D anchor point (world units).
-    colour: sRGB '#rrggbb' of the text.
+    colour: a palette text name ("T", "N", "B", "axis", "angle", "north", ...: `palette.TEXT`)
+            or an sRGB '#rrggbb'; stored as '#rrggbb'.
     size:   relative size; 1.0 is the deck's label size at any resolution.
     offset: (dx, dy) shift in units of the label size (x right, y up).
     """
 
     text: str
     at: tuple = (0.0, 0.0, 0.0)
-    colour: str = "#1a1a1a"
+    colour: str = "ink"
     size: float = 1.0
     offset: tuple = (0.0, 0.0)
 
     def __post_init__(self):
-        object.__setattr__(self, "at", tuple(_vec3(self.at, f"label {self.text!r} position")))
+        object.__setattr__(self, "at", tuple(as_vec3(self.at, f"label {self.text!r} position", allow_scalar=True)))
         if not self.text:
             raise ValueError("a label needs text")
+        object.__setattr__(self, "colour", text_colour(self.colour))
         if self.size <= 0:
             raise ValueError(f"label {self.text!r}: size must be positive")
 

@@ -1,4 +1,4 @@
-"""The belt trick as quaternion paths (DESIGN.md §4, Part I).
+"""The belt trick as quaternion paths (docs/design.md §4, Part I).
 
 A belt's cross-section frames along its length u in [0, 1] form a path q(u) on S^3
 from the bottom plate (q = 1) to the top plate.  Both plates fixed means both ends

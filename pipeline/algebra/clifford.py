@@ -830,7 +830,8 @@ def random_spin(alg: Algebra, rng: np.random.Generator, shape: tuple[int, ...] =
 _CACHE: dict[tuple[int, int, int], Algebra] = {}
 
 
-def _alg(p: int, q: int = 0, r: int = 0) -> Algebra:
+def algebra(p: int, q: int = 0, r: int = 0) -> Algebra:
+    """The algebra Cl(p, q, r), built once per signature and shared."""
     key = (p, q, r)
     if key not in _CACHE:
         _CACHE[key] = Algebra(p, q, r)
@@ -840,7 +841,7 @@ def _alg(p: int, q: int = 0, r: int = 0) -> Algebra:
 def complex_to_even_cl2(z) -> Multivector:
     """a + b i ↦ a + b e12 in Cl(2,0) (e12² = −1)."""
     z = np.asarray(z, dtype=complex)
-    alg = _alg(2)
+    alg = algebra(2)
     c = np.zeros(z.shape + (4,))
     c[..., 0] = z.real
     c[..., 3] = z.imag
@@ -850,7 +851,7 @@ def complex_to_even_cl2(z) -> Multivector:
 def even_cl2_to_complex(x: Multivector, tol: float = 1e-12) -> complex | np.ndarray:
     """a + b e12 ↦ a + b i; ValueError if x is not in the even part of Cl(2,0)."""
     _check_mv(x, "even_cl2_to_complex")
-    if x.algebra != _alg(2):
+    if x.algebra != algebra(2):
         raise ValueError(f"even_cl2_to_complex: expected a multivector of Cl(2,0), got {x.algebra}")
     c = x.coeffs
     if np.any(np.abs(c[..., 1:3]).max(axis=-1) > tol * _scale(c)):
@@ -876,13 +877,13 @@ def quaternion_to_even_cl3(q) -> Multivector:
         raise ValueError(f"quaternion_to_even_cl3: expected quaternions of shape (..., 4), got {q.shape}")
     c = np.zeros(q.shape[:-1] + (8,))
     c[..., _Q_POS] = q * _Q_SIGN
-    return Multivector(_alg(3), c)
+    return Multivector(algebra(3), c)
 
 
 def even_cl3_to_quaternion(x: Multivector, tol: float = 1e-12) -> np.ndarray:
     """Inverse of :func:`quaternion_to_even_cl3`; ValueError if x is not in the even part of Cl(3,0)."""
     _check_mv(x, "even_cl3_to_quaternion")
-    if x.algebra != _alg(3):
+    if x.algebra != algebra(3):
         raise ValueError(f"even_cl3_to_quaternion: expected a multivector of Cl(3,0), got {x.algebra}")
     c = x.coeffs
     if np.any(np.abs(x.odd().coeffs).max(axis=-1) > tol * _scale(c)):

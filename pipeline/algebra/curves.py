@@ -1,4 +1,4 @@
-"""Test curves with analytic derivatives, and derivatives of sampled curves (DESIGN.md §4, Part III).
+"""Test curves with analytic derivatives, and derivatives of sampled curves (docs/design.md §4, Part III).
 
 A :class:`Curve` is a parametrised space curve ``x(t)`` that knows its first three derivatives in
 closed form, so Frenet frames, curvature, torsion and the frame ODEs can be checked against exact
@@ -31,6 +31,8 @@ from math import comb
 
 import numpy as np
 
+from pipeline.checks import as_array
+
 __all__ = [
     "KAPPA_TOL",
     "Curve",
@@ -51,15 +53,6 @@ __all__ = [
 KAPPA_TOL = 1e-9
 
 
-def _vec3(a, name: str) -> np.ndarray:
-    a = np.asarray(a, dtype=np.float64)
-    if a.ndim == 0 or a.shape[-1] != 3:
-        raise ValueError(f"{name} must have shape (..., 3), got {a.shape}")
-    if not np.isfinite(a).all():
-        raise ValueError(f"{name} must be finite")
-    return a
-
-
 def _sqn(a: np.ndarray) -> np.ndarray:
     return np.einsum("...i,...i->...", a, a)
 
@@ -70,12 +63,12 @@ def _sqn(a: np.ndarray) -> np.ndarray:
 
 def speed(d1) -> np.ndarray:
     """``v = |x'|``; ``d1`` has shape ``(..., 3)``, the result ``(...)``."""
-    return np.sqrt(_sqn(_vec3(d1, "d1")))
+    return np.sqrt(_sqn(as_array(d1, "d1", 3)))
 
 
 def curvature(d1, d2) -> np.ndarray:
     """``kappa = |x' × x''| / |x'|³``, shape ``(...)``; raises ValueError where ``x' = 0``."""
-    d1, d2 = _vec3(d1, "d1"), _vec3(d2, "d2")
+    d1, d2 = as_array(d1, "d1", 3), as_array(d2, "d2", 3)
     v2 = _sqn(d1)
     if np.any(v2 == 0.0):
         i = int(np.argmax(np.ravel(v2 == 0.0)))
@@ -92,7 +85,7 @@ def torsion(d1, d2, d3, at_zero_curvature: str = "raise", kappa_tol: float = KAP
     """
     if at_zero_curvature not in ("raise", "zero"):
         raise ValueError(f"at_zero_curvature must be 'raise' or 'zero', got {at_zero_curvature!r}")
-    d1, d2, d3 = _vec3(d1, "d1"), _vec3(d2, "d2"), _vec3(d3, "d3")
+    d1, d2, d3 = as_array(d1, "d1", 3), as_array(d2, "d2", 3), as_array(d3, "d3", 3)
     c = np.cross(d1, d2)
     c2 = _sqn(c)
     zero = curvature(d1, d2) <= kappa_tol

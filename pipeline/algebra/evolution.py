@@ -1,4 +1,4 @@
-"""Frame evolution: grow a curve from its curvature and torsion (DESIGN.md §4, Part III).
+"""Frame evolution: grow a curve from its curvature and torsion (docs/design.md §4, Part III).
 
 Given ``kappa(s)``, ``tau(s)`` and a speed ``v(s)`` along a parameter ``s``, integrate the Frenet
 quaternion equation
@@ -6,7 +6,7 @@ quaternion equation
     q' = (v/2) q (0, tau, 0, kappa)        (body angular velocity v (tau, 0, kappa))
 
 and then ``x' = v T`` with ``T = R(q) x̂`` (the first column of the frame).  The quaternion is
-integrated by the 4th-order Magnus method of :func:`pipeline.algebra.frames.integrate_rates`
+integrated by the 4th-order Magnus method of :func:`pipeline.algebra.integrators.integrate_rates`
 (exact unit quaternions every step); the position by 2-point Gauss–Legendre quadrature of
 ``v T`` on every step, with the frames at the Gauss nodes from their own Magnus steps, so the
 points are 4th-order accurate as well (exact frames for constant ``kappa``, ``tau``, ``v``).
@@ -23,7 +23,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import quaternion as quat
-from .frames import _GAUSS, _check_times, _magnus_exponents, _prefix_products
+from .integrators import GAUSS_NODES, check_times, magnus_exponents, prefix_products
 
 __all__ = ["Evolution", "evolve", "profile"]
 
@@ -94,7 +94,7 @@ def evolve(kappa, tau, s, speed=1.0, q0=None, x0=None, substeps: int = 4) -> Evo
     interval of ``s``.  ``kappa`` may be negative or zero (the frame ODE does not care; a zero
     or sign-changing ``kappa`` just means the frame is not the geometric Frenet frame there).
     """
-    s = _check_times(s)
+    s = check_times(s)
     substeps = int(substeps)
     if substeps < 1:
         raise ValueError(f"substeps must be >= 1, got {substeps}")
@@ -119,12 +119,12 @@ def evolve(kappa, tau, s, speed=1.0, q0=None, x0=None, substeps: int = 4) -> Evo
         ds = np.diff(s)
         start = (s[:-1, None] + ds[:, None] * frac[None, :]).ravel()
         h = np.repeat(ds / substeps, substeps)
-        steps = _magnus_exponents(rate, start, h, "body")
-        qk = np.concatenate([q0[None], quat.multiply(q0, _prefix_products(steps, right=True))])  # (M+1, 4)
+        steps = magnus_exponents(rate, start, h, "body")
+        qk = np.concatenate([q0[None], quat.multiply(q0, prefix_products(steps, right=True))])  # (M+1, 4)
         # frames at the two Gauss nodes of each step: a Magnus step of length c_i h from q_k
         xs = []
-        for c in _GAUSS:
-            part = _magnus_exponents(rate, start, c * h, "body")
+        for c in GAUSS_NODES:
+            part = magnus_exponents(rate, start, c * h, "body")
             qg = quat.multiply(qk[:-1], part)
             tg = quat.rotate(qg, np.array([1.0, 0.0, 0.0]))
             xs.append(v_fn(start + c * h)[:, None] * tg)

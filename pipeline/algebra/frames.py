@@ -1,9 +1,9 @@
-"""Frames along space curves (DESIGN.md §4, Part III), numpy only.
+"""Frames along space curves (docs/design.md §4, Part III), numpy only.
 
 A *frame* at a curve sample is a 3x3 rotation matrix whose columns are
 ``(T, N, B)``: unit tangent, normal, binormal, right-handed (``T x N = B``).
 A framing of a sampled curve is an ``(n, 3, 3)`` array, ``frames[i][:, 0]`` the
-tangent at ``points[i]``.  Frames are matrices of the DESIGN.md §3 convention,
+tangent at ``points[i]``.  Frames are matrices of the docs/design.md §3 convention,
 so ``frames[i]`` is the ``R(q_i)`` of the frame's quaternion.
 
 Curves are polylines ``points`` of shape ``(n, 3)``.  ``closed=True`` means the
@@ -11,7 +11,7 @@ polyline continues from ``points[-1]`` back to ``points[0]``; the first point is
 *not* repeated at the end (a repeated point is reported as a zero-length
 segment).
 
-Framings (DESIGN.md §4, Part III), each also as quaternions:
+Framings (docs/design.md §4, Part III), each also as quaternions:
 
 * discrete parallel transport (double reflection) of a polyline:
   :func:`discrete_parallel_transport`, :func:`parallel_transport_framing`;
@@ -42,10 +42,10 @@ import numpy as np
 
 from . import quaternion as quat
 from .curves import KAPPA_TOL, Curve
+from .integrators import check_times, integrate_rates
 
 __all__ = [
     "Framing",
-    "angular_velocity",
     "as_curve",
     "bishop_curvatures",
     "closing_twist",
@@ -55,11 +55,9 @@ __all__ = [
     "frenet_framing",
     "frenet_ode",
     "geodesic_reference",
-    "integrate_rates",
     "parallel_transport_framing",
     "parallel_transport_ode",
     "perpendicular",
-    "quaternion_frame_equation_matrix",
     "tangent_fibre",
     "tangents",
     "twist_frames",
@@ -141,12 +139,12 @@ def tangents(points, closed: bool = False) -> np.ndarray:
     return d / length[:, None]
 
 
-def _reflect(v, u):
+def reflect(v, u):
     """Reflect rows of v in the planes with unit normals u (rows; u = 0 is identity)."""
     return v - 2.0 * np.sum(v * u, axis=-1, keepdims=True) * u
 
 
-def _unit_or_zero(v, eps=1e-15):
+def unit_or_zero(v, eps=1e-15):
     n = np.linalg.norm(v, axis=-1, keepdims=True)
     return np.where(n > eps, v / np.where(n > eps, n, 1.0), 0.0)
 
@@ -185,9 +183,9 @@ def discrete_parallel_transport(points, closed: bool = False, initial_normal=Non
 
     # The two mirror normals of every step do not depend on the normal being
     # transported, so they are computed for all steps at once.
-    u1 = _unit_or_zero(p[1:] - p[:-1])  # segment directions (never zero: validated)
-    t_left = _reflect(t[:-1], u1)
-    u2 = _unit_or_zero(t[1:] - t_left)  # zero when the reflection already matches
+    u1 = unit_or_zero(p[1:] - p[:-1])  # segment directions (never zero: validated)
+    t_left = reflect(t[:-1], u1)
+    u2 = unit_or_zero(t[1:] - t_left)  # zero when the reflection already matches
     r = np.empty_like(p)
     r[0] = r0
     # The recursion itself is sequential: two 3-vector reflections per step.
@@ -239,9 +237,9 @@ def closing_twist(points, frames) -> float:
         raise ValueError(f"frames must have shape ({len(p)}, 3, 3), got {f.shape}")
     t_last, n_last = f[-1, :, 0], f[-1, :, 1]
     t0, n0, b0 = f[0, :, 0], f[0, :, 1], f[0, :, 2]
-    u1 = _unit_or_zero(p[0] - p[-1])
-    u2 = _unit_or_zero(t0 - _reflect(t_last, u1))
-    carried = _reflect(_reflect(n_last, u1), u2)
+    u1 = unit_or_zero(p[0] - p[-1])
+    u2 = unit_or_zero(t0 - reflect(t_last, u1))
+    carried = reflect(reflect(n_last, u1), u2)
     return float(np.arctan2(carried @ b0, carried @ n0))
 
 
@@ -317,152 +315,13 @@ def tangent_fibre(q, angles) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------------------------
-# quaternion frame equation and a Magnus integrator
-
-
-def quaternion_frame_equation_matrix(omega) -> np.ndarray:
-    """The 4x4 matrix ``A(omega)`` with ``q' = A q`` equivalent to ``q' = 1/2 q (0, omega)``.
-
-    ``omega`` (..., 3) is the body angular velocity (``R(q)' = R(q) [omega]x``); returns
-    (..., 4, 4)::
-
-        A = 1/2 [[ 0,  -w1, -w2, -w3],
-                 [ w1,  0,   w3, -w2],
-                 [ w2, -w3,  0,   w1],
-                 [ w3,  w2, -w1,  0 ]]
-
-    ``A`` is antisymmetric (so ``|q|`` is conserved) and ``A² = -|omega|²/4 I``: the "square
-    root" of the 3x3 frame equation ``R' = R [omega]x``.
-    """
-    w = np.asarray(omega, dtype=np.float64)
-    if w.ndim == 0 or w.shape[-1] != 3:
-        raise ValueError(f"omega must have shape (..., 3), got {w.shape}")
-    w1, w2, w3 = 0.5 * w[..., 0], 0.5 * w[..., 1], 0.5 * w[..., 2]
-    z = np.zeros_like(w1)
-    rows = [
-        [z, -w1, -w2, -w3],
-        [w1, z, w3, -w2],
-        [w2, -w3, z, w1],
-        [w3, w2, -w1, z],
-    ]
-    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
-
-
-def _prefix_products(e: np.ndarray, right: bool) -> np.ndarray:
-    """Inclusive prefix products of quaternions ``e`` (m, 4), in log2(m) vectorized passes.
-
-    ``right=True``: ``P_k = e_0 e_1 ... e_k``; ``right=False``: ``P_k = e_k ... e_1 e_0``.
-    """
-    p = e.copy()
-    d = 1
-    while d < len(p):
-        if right:
-            p[d:] = quat.multiply(p[:-d], p[d:])
-        else:
-            p[d:] = quat.multiply(p[d:], p[:-d])
-        d *= 2
-    return p
-
-
-_GAUSS = (0.5 - np.sqrt(3.0) / 6.0, 0.5 + np.sqrt(3.0) / 6.0)
-
-
-def _check_times(t) -> np.ndarray:
-    t = np.asarray(t, dtype=np.float64)
-    if t.ndim != 1 or len(t) < 1:
-        raise ValueError(f"t must have shape (n,) with n >= 1, got {t.shape}")
-    if not np.isfinite(t).all():
-        raise ValueError("t must be finite")
-    dt = np.diff(t)
-    if np.any(dt <= 0):
-        raise ValueError(f"t must be strictly increasing (t[{int(np.argmax(dt <= 0)) + 1}] <= its predecessor)")
-    return t
-
-
-def _magnus_exponents(rate, t0, h, frame):
-    """Step quaternions ``exp(W_k)`` of the 4th-order Magnus method for steps ``[t0_k, t0_k + h_k]``."""
-    m = len(t0)
-    nodes = np.concatenate([t0 + _GAUSS[0] * h, t0 + _GAUSS[1] * h])
-    w = np.asarray(rate(nodes), dtype=np.float64)
-    if w.shape != (2 * m, 3):
-        raise ValueError(f"the rate function must return shape ({2 * m}, 3) for {2 * m} times, got {w.shape}")
-    if not np.isfinite(w).all():
-        i = int(np.argmax(~np.isfinite(w).all(axis=1)))
-        raise ValueError(f"the angular velocity is not finite at t = {nodes[i]}")
-    a1, a2 = 0.5 * w[:m], 0.5 * w[m:]
-    cross = np.cross(a1, a2) if frame == "body" else np.cross(a2, a1)
-    hh = h[:, None]
-    return quat.exp(0.5 * hh * (a1 + a2) + (np.sqrt(3.0) / 6.0) * hh**2 * cross)
-
-
-def integrate_rates(rate, t, q0, substeps: int = 8, frame: str = "body") -> np.ndarray:
-    """Integrate a frame's quaternion ODE from an angular velocity; returns ``q`` (n, 4) at ``t``.
-
-    ``frame="body"``: ``q' = 1/2 q (0, omega(t))`` (``R' = R [omega]x``);
-    ``frame="world"``: ``q' = 1/2 (0, omega(t)) q`` (``R' = [omega]x R``).
-    ``rate`` maps parameter values (m,) to angular velocities (m, 3); ``t`` (n,) strictly
-    increasing output times, ``q0`` (4,) the (normalized) value at ``t[0]``.
-
-    Each output interval is split into ``substeps`` equal steps of the 4th-order Magnus method
-    with two Gauss–Legendre nodes, ``q_{k+1} = q_k exp(W_k)`` (body) with
-    ``W = h/2 (a1 + a2) + sqrt(3)/6 h² a1 × a2``, ``a_i = omega(t_k + c_i h)/2`` (world:
-    ``exp(W) q_k``, cross product reversed).  Every step is an exact unit quaternion, so
-    ``|q| = 1`` to rounding; the global error is O(h⁴), and zero for a constant ``omega``.
-    The step products are formed by a vectorized prefix scan.  The result is sign-continuous
-    (it is a continuous solution).
-    """
-    if frame not in ("body", "world"):
-        raise ValueError(f"frame must be 'body' or 'world', got {frame!r}")
-    substeps = int(substeps)
-    if substeps < 1:
-        raise ValueError(f"substeps must be >= 1, got {substeps}")
-    t = _check_times(t)
-    q0 = quat.normalize(np.asarray(q0, dtype=np.float64))
-    if q0.shape != (4,):
-        raise ValueError(f"q0 must have shape (4,), got {q0.shape}")
-    out = np.empty((len(t), 4))
-    out[0] = q0
-    if len(t) == 1:
-        return out
-    frac = np.arange(substeps) / substeps
-    dt = np.diff(t)
-    starts = (t[:-1, None] + dt[:, None] * frac[None, :]).ravel()
-    h = np.repeat(dt / substeps, substeps)
-    e = _magnus_exponents(rate, starts, h, frame)
-    if frame == "body":
-        q = quat.multiply(q0, _prefix_products(e, right=True))
-    else:
-        q = quat.multiply(_prefix_products(e, right=False), q0)
-    out[1:] = q[substeps - 1 :: substeps]
-    return quat.normalize(out)
-
-
-def angular_velocity(q, t, frame: str = "body") -> np.ndarray:
-    """Angular velocity ``(n, 3)`` of a sampled sign-continuous quaternion curve ``q`` (n, 4).
-
-    ``body``: ``omega = 2 vec(q̄ q')``; ``world``: ``Omega = 2 vec(q' q̄)``, with ``q'`` from
-    second-order finite differences in ``t`` (n,) (``numpy.gradient``, second-order ends).
-    """
-    q = np.asarray(q, dtype=np.float64)
-    t = _check_times(t)
-    if q.shape != (len(t), 4) or len(t) < 3:
-        raise ValueError(f"q must have shape ({len(t)}, 4) with at least 3 samples, got {q.shape}")
-    dq = np.gradient(q, t, axis=0, edge_order=2)
-    if frame == "body":
-        return 2.0 * quat.multiply(quat.conjugate(q), dq)[:, 1:]
-    if frame == "world":
-        return 2.0 * quat.multiply(dq, quat.conjugate(q))[:, 1:]
-    raise ValueError(f"frame must be 'body' or 'world', got {frame!r}")
-
-
-# ----------------------------------------------------------------------------------------------
 # Frenet frames
 
 
 def _curve_derivs(curve, t):
     if not isinstance(curve, Curve):
         raise ValueError(f"need a Curve (pipeline.algebra.curves), got {type(curve).__name__}")
-    return curve.derivatives(_check_times(t))
+    return curve.derivatives(check_times(t))
 
 
 def frenet_frames(d1, d2, *, t=None, on_zero_curvature: str = "raise", kappa_tol: float = KAPPA_TOL) -> np.ndarray:
@@ -486,7 +345,7 @@ def frenet_frames(d1, d2, *, t=None, on_zero_curvature: str = "raise", kappa_tol
     Never returns NaN.  Zero speed (``x' = 0``) always raises.
     """
     if isinstance(d1, Curve):
-        t = _check_times(d2)
+        t = check_times(d2)
         _, d1, d2, _ = d1.derivatives(t)
     if on_zero_curvature not in ("raise", "hold"):
         raise ValueError(f"on_zero_curvature must be 'raise' or 'hold', got {on_zero_curvature!r}")
@@ -583,7 +442,7 @@ def frenet_ode(curve, t, q0=None, substeps: int = 8) -> Framing:
     ``|q'| = (v/2) sqrt(kappa² + tau²)``) with ``substeps`` Magnus steps per interval.  The
     torsion must be defined on the way (nonzero curvature), else ValueError.
     """
-    t = _check_times(t)
+    t = check_times(t)
     _curve_derivs(curve, t[:1])
 
     def rate(s):
@@ -614,7 +473,7 @@ def parallel_transport_ode(curve, t, initial_normal=None, substeps: int = 8) -> 
     ``|q'| = v kappa / 2``.  Start frame ``(T(t0), N0, T × N0)`` with ``N0`` from
     ``initial_normal`` (projected perpendicular to T) or ``perpendicular(T(t0))``.
     """
-    t = _check_times(t)
+    t = check_times(t)
     _, d1, _, _ = _curve_derivs(curve, t[:1])
     T0 = d1[0] / np.linalg.norm(d1[0])
     q0 = quat.from_matrix(_initial_frame(T0, initial_normal))
@@ -660,7 +519,7 @@ def geodesic_reference(directions, ref=(0.0, 0.0, 1.0), column: int = 0, atol: f
         q(d) = normalize(1 + ref·d, ref × d) * q_fix,
 
     ``q_fix`` a fixed rotation taking ``e_column`` to ``ref``.  For the default ``ref = ẑ``:
-    ``column=2``: ``q_fix = 1``, so ``q = normalize(1 + ẑ·d, ẑ × d)`` exactly as in DESIGN.md
+    ``column=2``: ``q_fix = 1``, so ``q = normalize(1 + ẑ·d, ẑ × d)`` exactly as in docs/design.md §4
     (``q3 ≡ 0``); ``column=0``: ``q_fix = 1/2 (1, -1, -1, -1)`` (x̂ -> ẑ, ŷ -> x̂, ẑ -> ŷ), so
     ``(T, N, B) = R_min (ẑ, x̂, ŷ)``: the curve frame at ``T = ẑ`` is ``(ẑ, x̂, ŷ)``.  (For
     another ``ref``, ``q_fix = q_min(ẑ -> ref) * [that fixed quaternion]``, with a half turn

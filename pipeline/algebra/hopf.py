@@ -1,4 +1,4 @@
-"""The Hopf fibration S³ -> S², its fibres, and the Gauss linking number (DESIGN.md §4, Part II).
+"""The Hopf fibration S³ -> S², its fibres, and the Gauss linking number (docs/design.md §4, Part II).
 
 * Hopf map ``h(q) = R(q) x̂``: the tangent T (first frame column) of the frame ``q``.
 * The fibre over ``p in S²`` is the great circle ``{q_p (cos a/2, sin a/2 x̂) : a in [0, 4 pi)}`` of all frames
@@ -19,7 +19,8 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.algebra import quaternion
-from pipeline.algebra.projections import _as_array, _as_unit, stereographic
+from pipeline.algebra.projections import stereographic
+from pipeline.checks import as_array, as_unit
 
 __all__ = [
     "XHAT",
@@ -43,11 +44,11 @@ def hopf(q) -> np.ndarray:
 
     ``q``: unit quaternions ``(..., 4)`` (ValueError otherwise).  ``h(q) = h(-q)``; the result is on S².
     """
-    return quaternion.rotate(_as_unit(q, 4, "q"), XHAT)
+    return quaternion.rotate(as_unit(q, "q", 4), XHAT)
 
 
 def _as_direction(p, name: str = "p") -> np.ndarray:
-    p = _as_array(p, 3, name)
+    p = as_array(p, name, 3)
     n = np.sqrt(np.einsum("...i,...i->...", p, p))
     zero = n == 0.0
     if np.any(zero):

@@ -1,4 +1,4 @@
-"""Optimal framing of closed curves (DESIGN.md §4, Part III; Hanson's "quaternion Gauss map").
+"""Optimal framing of closed curves (docs/design.md §4, Part III; Hanson's "quaternion Gauss map").
 
 The length on S³ of a framing ``q(s) = q_PT(s) (cos phi/2, sin phi/2, 0, 0)`` (parallel
 transport twisted by ``phi`` about T) is ``1/2 ∫ sqrt(kappa² + phi'²) ds``.  Parallel transport
@@ -27,14 +27,14 @@ from . import quaternion as quat
 from .curves import Curve
 from .frames import (
     Framing,
-    _reflect,
-    _unit_or_zero,
     as_curve,
     discrete_parallel_transport,
     framing_from_frames,
     parallel_transport_ode,
+    reflect,
     tangents,
     twist_frames,
+    unit_or_zero,
 )
 
 __all__ = [
@@ -200,9 +200,9 @@ def optimal_framing(curve, n: int | None = None, initial_normal=None, substeps: 
         pt = framing_from_frames(discrete_parallel_transport(points, closed=True, initial_normal=initial_normal))
         # carry the last frame across the closing segment (as in frames.closing_twist)
         f_last = pt.frames[-1]
-        u1 = _unit_or_zero(points[0] - points[-1])
-        u2 = _unit_or_zero(pt.frames[0, :, 0] - _reflect(f_last[:, 0], u1))
-        carried = np.stack([_reflect(_reflect(f_last[:, k], u1), u2) for k in range(3)], axis=1)
+        u1 = unit_or_zero(points[0] - points[-1])
+        u2 = unit_or_zero(pt.frames[0, :, 0] - reflect(f_last[:, 0], u1))
+        carried = np.stack([reflect(reflect(f_last[:, k], u1), u2) for k in range(3)], axis=1)
         carried[:, 2] = np.cross(carried[:, 0], carried[:, 1])  # the double reflection keeps handedness
         q_end = quat.from_matrix(carried)
         if q_end @ pt.q[-1] < 0:

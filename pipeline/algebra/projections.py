@@ -1,4 +1,4 @@
-"""Projections of S³ (unit quaternions) into 3D, and their lower-dimensional analogues (DESIGN.md §4, Part II).
+"""Projections of S³ (unit quaternions) into 3D, and their lower-dimensional analogues (docs/design.md §4, Part II).
 
 All functions take scalar-first quaternions of shape ``(..., 4)`` and broadcast over the leading axes.
 
@@ -29,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.algebra import quaternion
+from pipeline.checks import UNIT_ATOL, as_array, as_unit
 
 __all__ = [
     "UNIT_ATOL",
@@ -51,35 +52,10 @@ __all__ = [
 
 #: Tolerance on ``| |q| - 1 |`` for inputs that must be unit (quaternions, points of S¹ and S²), and on
 #: ``|x| - 1`` for points handed back to :func:`unball` and friends.
-UNIT_ATOL = 1e-8
 
 
 # ----------------------------------------------------------------------------------------------
 # validation helpers (shared with hopf.py and splines.py)
-
-
-def _as_array(x, dim: int, name: str) -> np.ndarray:
-    """``x`` as float64 of shape ``(..., dim)`` with finite entries, else ValueError."""
-    a = np.asarray(x, dtype=np.float64)
-    if a.ndim == 0 or a.shape[-1] != dim:
-        raise ValueError(f"{name} must have shape (..., {dim}); got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} has non-finite entries")
-    return a
-
-
-def _as_unit(x, dim: int, name: str, atol: float = UNIT_ATOL) -> np.ndarray:
-    """``x`` (shape ``(..., dim)``) checked to be unit within ``atol`` and renormalized exactly."""
-    a = _as_array(x, dim, name)
-    n = np.sqrt(np.einsum("...i,...i->...", a, a))
-    bad = np.abs(n - 1.0) > atol
-    if np.any(bad):
-        idx = tuple(int(i) for i in np.argwhere(bad)[0])
-        raise ValueError(
-            f"{name} must be unit (| |{name}| - 1 | <= {atol:g}); got norm {float(n[idx]):.6g} at index {idx}; "
-            "normalize it first (quaternion.normalize)"
-        )
-    return a / n[..., None]
 
 
 def _hemisphere_sign(c: np.ndarray) -> np.ndarray:
@@ -99,7 +75,7 @@ def _lift(x, sign, dim: int, name: str, first: bool) -> np.ndarray:
 
     The dropped coordinate is ``sign * sqrt(1 - |x|²)``, inserted first (``first``) or last.
     """
-    x = _as_array(x, dim - 1, name)
+    x = as_array(x, name, dim - 1)
     s = _check_sign(sign)
     r2 = np.einsum("...i,...i->...", x, x)
     outside = r2 > (1.0 + UNIT_ATOL) ** 2
@@ -132,7 +108,7 @@ def ball(q):
     for ``q0 < 0`` (southern).  The rotation by ``theta`` about ``n`` maps to ``sin(theta/2) n``: identity
     -> centre, half turns -> boundary sphere; ``q`` and ``-q`` map to antipodal points of opposite balls.
     """
-    q = _as_unit(q, 4, "q")
+    q = as_unit(q, "q", 4)
     return q[..., 1:].copy(), _hemisphere_sign(q[..., 0])
 
 
@@ -152,7 +128,7 @@ def circle_to_interval(p):
     ``p``: unit vectors ``(..., 2)``.  Returns ``x`` (shape ``(...)``) and the sign of the dropped ``y``
     (``+1.0`` for ``y >= 0``, ``-1.0`` for ``y < 0``), shape ``(...)``.
     """
-    p = _as_unit(p, 2, "p")
+    p = as_unit(p, "p", 2)
     return p[..., 0].copy(), _hemisphere_sign(p[..., 1])
 
 
@@ -168,7 +144,7 @@ def sphere_to_discs(p):
     ``p``: unit vectors ``(..., 3)``.  Returns the disc coordinates ``(..., 2)`` and the sign of ``z``
     (``+1.0`` upper disc for ``z >= 0``, ``-1.0`` lower), shape ``(...)``.
     """
-    p = _as_unit(p, 3, "p")
+    p = as_unit(p, "p", 3)
     return p[..., :2].copy(), _hemisphere_sign(p[..., 2])
 
 
@@ -191,7 +167,7 @@ def stereographic(q) -> np.ndarray:
     which neither cancels nor squares a tiny ``|q_vec|``.  ``q = -1`` raises ValueError -- precisely,
     ``q0 < 0`` with an image too far out for float64 (``|q_vec| = 0``, or below about ``1e-308``).
     """
-    q = _as_unit(q, 4, "q")
+    q = as_unit(q, "q", 4)
     w = q[..., 0]
     v = q[..., 1:]
     nv = quaternion._norm3(v)  # no squares: no underflow for tiny |q_vec|
@@ -217,7 +193,7 @@ def inverse_stereographic(x) -> np.ndarray:
     ``q_vec = x̂ 2t/(1 + t²)``), so points far out (``|x|`` up to the float64 maximum) come back near
     ``-1`` instead of overflowing ``|x|²``.
     """
-    x = _as_array(x, 3, "x")
+    x = as_array(x, "x", 3)
     r = quaternion._norm3(x)
     far = r > 1.0
     with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
@@ -238,7 +214,7 @@ def gnomonic(q) -> np.ndarray:
     (``q0 = 0``, on the plane at infinity) raises ValueError -- precisely, any ``q0`` so small that
     ``q_vec / q0`` is beyond the largest float64.
     """
-    q = _as_unit(q, 4, "q")
+    q = as_unit(q, "q", 4)
     w = q[..., 0]
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         x = q[..., 1:] / w[..., None]
@@ -257,7 +233,7 @@ def inverse_gnomonic(x) -> np.ndarray:
     Outside the unit ball it is evaluated as ``(t, x̂) / sqrt(1 + t²)`` with ``t = 1/|x|``, so
     ``|x|`` up to the float64 maximum does not overflow.
     """
-    x = _as_array(x, 3, "x")
+    x = as_array(x, "x", 3)
     r = quaternion._norm3(x)
     far = r > 1.0
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
@@ -280,7 +256,7 @@ def log_ball(q) -> np.ndarray:
     ``q0 >= 0`` fills the ball of radius pi/2 and the southern one the shell out to radius pi; the whole
     boundary sphere ``|x| = pi`` is the single point ``-1`` (returned as ``(pi, 0, 0)``).
     """
-    return quaternion.log(_as_unit(q, 4, "q"))
+    return quaternion.log(as_unit(q, "q", 4))
 
 
 def exp_ball(x) -> np.ndarray:
@@ -288,7 +264,7 @@ def exp_ball(x) -> np.ndarray:
 
     Points with ``|x| > pi`` (beyond :data:`UNIT_ATOL`) raise ValueError: they are outside the chart.
     """
-    x = _as_array(x, 3, "x")
+    x = as_array(x, "x", 3)
     r = np.sqrt(np.einsum("...i,...i->...", x, x))
     if np.any(r > np.pi + UNIT_ATOL):
         raise ValueError(f"x lies outside the log ball of radius pi: max |x| = {float(r.max()):.6g}")
@@ -303,7 +279,7 @@ def rotation_vector(q) -> np.ndarray:
     are the same rotation (see :func:`antipode_on_boundary`); which one is returned follows the sign of
     the vector part of the ``q`` given.
     """
-    return quaternion.as_rotvec(_as_unit(q, 4, "q"))
+    return quaternion.as_rotvec(as_unit(q, "q", 4))
 
 
 def from_rotation_vector(x) -> np.ndarray:
@@ -311,7 +287,7 @@ def from_rotation_vector(x) -> np.ndarray:
 
     ``|x| > pi`` (beyond :data:`UNIT_ATOL`) raises ValueError.
     """
-    x = _as_array(x, 3, "x")
+    x = as_array(x, "x", 3)
     r = np.sqrt(np.einsum("...i,...i->...", x, x))
     if np.any(r > np.pi + UNIT_ATOL):
         raise ValueError(f"rotation vector longer than pi: max |x| = {float(r.max()):.6g}")
@@ -325,7 +301,7 @@ def antipode_on_boundary(x, atol: float = 1e-9) -> np.ndarray:
     about ``n`` equals one about ``-n``): the ball with glued antipodes is RP³.  Interior points have a
     unique representative and are returned unchanged.  ``|x| > pi + atol`` raises ValueError.
     """
-    x = _as_array(x, 3, "x")
+    x = as_array(x, "x", 3)
     r = np.sqrt(np.einsum("...i,...i->...", x, x))
     if np.any(r > np.pi + atol):
         raise ValueError(f"rotation vector longer than pi: max |x| = {float(r.max()):.6g}")

@@ -1,12 +1,12 @@
 """Quaternions as numpy arrays, following Part I of Hanson's "Visualizing Quaternions".
 
-Conventions (pinned project-wide, see DESIGN.md section 3):
+Conventions (pinned project-wide, see docs/design.md §3):
 
 * A quaternion is an array of shape ``(..., 4)``, **scalar first**:
   ``q = (q0, q1, q2, q3) = q0 + i q1 + j q2 + k q3``.  (scipy's ``Rotation`` is scalar *last*.)
 * Every function broadcasts over the leading axes, so stacks of quaternions (and stacks of
   axes, angles, vectors, matrices, interpolation parameters) are handled in one call.
-* Product (the seed's rule): ``q*p = (q0 p0 - q.p, q0 p + p0 q + q x p)``; ``i^2 = j^2 = k^2 = ijk = -1``.
+* Product (the tutorial's rule): ``q*p = (q0 p0 - q.p, q0 p + p0 q + q x p)``; ``i^2 = j^2 = k^2 = ijk = -1``.
 * Rotation by angle ``theta`` (radians, right-handed) about the unit axis ``n`` is
   ``q = (cos(theta/2), n sin(theta/2))``; it acts on vectors as ``v -> q v q̄`` and as the matrix
   ``R(q)`` (the seed's ``R3(q0, q1, q2, q3)``), whose **columns are the frame**: first column T,

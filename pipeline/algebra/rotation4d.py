@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pipeline.algebra.clifford import Algebra, Multivector, _alg
+from pipeline.algebra.clifford import Algebra, Multivector, algebra
 
 __all__ = [
     "left_matrix",
@@ -138,7 +138,7 @@ def double_rotation_4d(alpha, beta) -> tuple[np.ndarray, np.ndarray]:
 
 # ---------------------------------------------------------------- Cl(4,0) rotors
 def _cl4() -> Algebra:
-    return _alg(4)
+    return algebra(4)
 
 
 def quaternion_to_cl4_vector(x) -> Multivector:

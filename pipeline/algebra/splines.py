@@ -1,4 +1,4 @@
-"""Interpolating and approximating curves on S³ through key quaternions (DESIGN.md §4, Part II, "Splines").
+"""Interpolating and approximating curves on S³ through key quaternions (docs/design.md §4, Part II, "Splines").
 
 Every spline takes ``keys`` of shape ``(k, 4)``, ``k >= 2``, **unit** quaternions (norm within
 ``projections.UNIT_ATOL`` of 1, else ValueError; they are renormalized exactly), first made sign-continuous
@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from pipeline.algebra import quaternion
-from pipeline.algebra.projections import _as_unit
+from pipeline.checks import as_unit
 
 __all__ = [
     "Spline",
@@ -59,7 +59,7 @@ def _keys(keys) -> np.ndarray:
         raise ValueError(f"keys must have shape (k, 4); got shape {k.shape}")
     if k.shape[0] < 2:
         raise ValueError(f"need at least 2 keys to interpolate; got {k.shape[0]}")
-    return quaternion.make_continuous(_as_unit(k, 4, "keys"))
+    return quaternion.make_continuous(as_unit(k, "keys", 4))
 
 
 def _sampling(k: int, samples_per_segment):
@@ -135,10 +135,10 @@ def squad_segment(q_i, q_next, s_i, s_next, t) -> np.ndarray:
     ``q_i·q_next >= 0`` and ``s_i·s_next >= 0`` are expected (true for sign-continuous keys that are not
     too far apart).
     """
-    a = _as_unit(q_i, 4, "q_i")
-    b = _as_unit(q_next, 4, "q_next")
-    sa = _as_unit(s_i, 4, "s_i")
-    sb = _as_unit(s_next, 4, "s_next")
+    a = as_unit(q_i, "q_i", 4)
+    b = as_unit(q_next, "q_next", 4)
+    sa = as_unit(s_i, "s_i", 4)
+    sb = as_unit(s_next, "s_next", 4)
     t = np.asarray(t, dtype=np.float64)
     return quaternion.slerp(quaternion.slerp(a, b, t), quaternion.slerp(sa, sb, t), 2.0 * t * (1.0 - t))
 
@@ -173,7 +173,7 @@ def bezier_slerp(control, t) -> np.ndarray:
         raise ValueError(f"control must have shape (n+1, 4) or (..., n+1, 4); got shape {c.shape}")
     if c.shape[-2] < 2:
         raise ValueError(f"a Bézier control polygon needs at least 2 points; got {c.shape[-2]}")
-    c = quaternion.make_continuous(_as_unit(c, 4, "control"), axis=-2)
+    c = quaternion.make_continuous(as_unit(c, "control", 4), axis=-2)
     t = np.asarray(t, dtype=np.float64)
     if not np.all(np.isfinite(t)):
         raise ValueError("t has non-finite entries")

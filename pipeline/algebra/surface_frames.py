@@ -1,4 +1,4 @@
-"""Surface frames and their quaternion maps (DESIGN.md §4, Part III).
+"""Surface frames and their quaternion maps (docs/design.md §4, Part III).
 
 A surface frame is the rotation ``[e1, e2, N]`` (columns): two unit tangents and the unit normal,
 right-handed (``e1 × e2 = N``).  A frame field over a parameter grid ``(u, v)`` is a map into

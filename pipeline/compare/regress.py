@@ -9,17 +9,17 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.build.cache import ROOT, atomic_write_text
-from pipeline.build.executor import FIGURES, image_paths
+from pipeline.cache import Manifest
 from pipeline.compare.rule import RULE, Rule, compare_images, load_png
+from pipeline.config import paths
+from pipeline.executor import image_paths
+from pipeline.files import atomic_write_text, mark_owned, remove_owned
 
-REFERENCES = ROOT / "tests" / "reference"
-REPORT = FIGURES / "diff"
 PRESET = "ci"
 
 
-def reference_path(fig_id: str, step: int, root: Path = REFERENCES) -> Path:
-    return root / fig_id / f"step{step + 1}.png"
+def reference_path(fig_id: str, step: int, root: Path | None = None) -> Path:
+    return (root if root is not None else paths().references) / fig_id / f"step{step + 1}.png"
 
 
 @dataclass
@@ -47,8 +47,9 @@ class DiffReport:
         return not self.stale and not any(r.failed for r in self.rows)
 
 
-def stale_references(specs_by_id: dict, root: Path = REFERENCES) -> list[str]:
+def stale_references(specs_by_id: dict, root: Path | None = None) -> list[str]:
     """References for figures (or steps) that no longer exist, by name."""
+    root = root if root is not None else paths().references
     out = []
     for png in sorted(root.glob("part*/*/step*.png")):
         fig_id = f"{png.parent.parent.name}/{png.parent.name}"
@@ -59,27 +60,43 @@ def stale_references(specs_by_id: dict, root: Path = REFERENCES) -> list[str]:
     return out
 
 
-def run_diff(specs, all_specs_by_id: dict, rule: Rule = RULE, figures: Path = FIGURES,
-             references: Path = REFERENCES, report_dir: Path = REPORT) -> DiffReport:
-    """Compare every step of `specs` (already rendered at the ci preset) with its reference."""
+def run_diff(specs, all_specs_by_id: dict, rule: Rule = RULE, figures: Path | None = None,
+             references: Path | None = None, report_dir: Path | None = None, preset: str = PRESET) -> DiffReport:
+    """Compare every step of `specs` (already rendered at the ci preset) with its reference.
+
+    The report folder (default figures/diff) is replaced; a folder there that the pipeline did not
+    write is refused (`files.NotOwned`), never deleted.
+    """
+    where = paths()
+    figures = figures if figures is not None else where.figures
+    references = references if references is not None else where.references
+    report_dir = report_dir if report_dir is not None else where.figures / "diff"
     if report_dir.exists():
-        shutil.rmtree(report_dir)
+        remove_owned(report_dir)
+    mark_owned(report_dir, "image regression report")
     img_dir = report_dir / "img"
     img_dir.mkdir(parents=True)
+    manifest = Manifest(figures / preset / "manifest.json")
     rows = []
     for spec in specs:
         for step in range(spec.steps):
-            rows.append(_compare_one(spec.id, step, rule, figures, references, img_dir))
+            damaged = manifest.damaged(Manifest.image_id(spec.id, step))
+            new_path = image_paths(preset, spec.id, step, figures)["png"]
+            if new_path.exists() and damaged:
+                rows.append(Row(spec.id, step, "damaged render",
+                                [f"{_shown(f)} differs from the size and hash the build recorded" for f in damaged]))
+                continue
+            rows.append(_compare_one(spec.id, step, rule, figures, references, img_dir, preset))
     stale = stale_references(all_specs_by_id, references)
     report = DiffReport(rows, stale, report_dir / "index.html")
     atomic_write_text(report.path, _html(report, rule))
     return report
 
 
-def _compare_one(fig_id, step, rule, figures, references, img_dir) -> Row:
+def _compare_one(fig_id, step, rule, figures, references, img_dir, preset=PRESET) -> Row:
     from PIL import Image
 
-    new_path = image_paths(PRESET, fig_id, step, figures)["png"]
+    new_path = image_paths(preset, fig_id, step, figures)["png"]
     ref_path = reference_path(fig_id, step, references)
     stem = f"{fig_id.replace('/', '__')}__{step + 1}"
     row = Row(fig_id, step, "pass")
@@ -113,7 +130,8 @@ def _compare_one(fig_id, step, rule, figures, references, img_dir) -> Row:
 
 
 def _shown(path: Path) -> str:
-    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
+    root = paths().root
+    return str(path.relative_to(root)) if path.is_relative_to(root) else str(path)
 
 
 def _magma(values: np.ndarray) -> np.ndarray:
@@ -154,18 +172,23 @@ def _html(report: DiffReport, rule: Rule) -> str:
     return "\n".join(parts)
 
 
-def update_references(specs, report, references: Path = REFERENCES, figures: Path = FIGURES) -> tuple[list, list]:
-    """Copy the ci renders of `specs` to the references; refuse any figure with a failed render.
+def update_references(specs, report, references: Path | None = None,
+                      figures: Path | None = None, preset: str = PRESET) -> tuple[list, list]:
+    """Copy the ci renders of `specs` to the references; refuse any figure with a failed or damaged render
+    (a file that differs from the size and hash its build recorded).
 
     Returns (accepted figure ids, refused figure ids)."""
+    references = references if references is not None else paths().references
+    figures = figures if figures is not None else paths().figures
+    manifest = Manifest(figures / preset / "manifest.json")
     failed = set(report.failed_figures)
     accepted, refused = [], []
     for spec in specs:
-        if spec.id in failed:
+        if spec.id in failed or any(manifest.damaged(Manifest.image_id(spec.id, k)) for k in range(spec.steps)):
             refused.append(spec.id)
             continue
         for step in range(spec.steps):
-            src = image_paths(PRESET, spec.id, step, figures)["png"]
+            src = image_paths(preset, spec.id, step, figures)["png"]
             dst = reference_path(spec.id, step, references)
             dst.parent.mkdir(parents=True, exist_ok=True)
             tmp = dst.with_name(f".{dst.name}.tmp")

@@ -23,14 +23,16 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pipeline.build.cache import ROOT
-from pipeline.build.executor import FIGURES, image_paths
+from pipeline.cache import Manifest
+from pipeline.config import paths
 from pipeline.deck.page import FigureView, render_page
 from pipeline.deck.slides import DeckError, FigureRef, Problem, parse_dir
+from pipeline.executor import build_figures, image_paths
+from pipeline.files import is_owned, mark_owned
 
-SLIDES = ROOT / "scenes"
-OUT = FIGURES / "deck"
-VIDEO_CACHE = FIGURES / ".deck-cache" / "video"
+SLIDES = paths().scenes
+OUT = paths().figures / "deck"
+VIDEO_CACHE = paths().figures / ".deck-cache" / "video"
 PAGE_W, PAGE_H = 1280, 720
 
 
@@ -125,8 +127,8 @@ def prepare(quality: str = "final", slides_dir: Path | str | None = None,
 
     Raises DeckError listing every problem (file, line, slide, text).  Renders nothing.
     """
-    from pipeline.build.registry import discover
-    from pipeline.render import get_preset
+    from pipeline.figures import discover
+    from pipeline.presets import get_preset
 
     slides_dir = Path(slides_dir) if slides_dir is not None else SLIDES
     timings: dict[str, float] = {}
@@ -178,6 +180,9 @@ def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir
             require_chromium()
         except ChromiumNotFound as exc:
             raise DeckError(f"cannot print the PDF: {exc}") from None
+    if out.exists() and not is_owned(out) and (not out.is_dir() or any(out.iterdir())):
+        raise DeckError(f"refusing to write the deck into {out}: it exists and was not written by the pipeline "
+                        "(choose an empty or new folder with --out)")
     prep = prepare(quality, slides_dir, parts)
     preset, part_files, used, page, stats = prep.preset, prep.part_files, prep.used, prep.page, prep.stats
     timings = dict(prep.timings)
@@ -186,10 +191,8 @@ def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir
     rendered = cached = 0
     specs = list(used.values())
     if specs:
-        from pipeline.build.cli import _run
-
         tp = time.perf_counter()
-        report = _run(preset, specs, {}, plain=plain)
+        report = build_figures(specs, preset, progress="plain" if plain else "auto")
         timings["figures"] = time.perf_counter() - tp
         if report is None:
             raise DeckError("interrupted while building figures; the deck was not written")
@@ -221,6 +224,12 @@ def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir
     if missing:
         raise DeckError(f"rendered images are missing (was figures/{preset.key} removed during the build?): "
                         + ", ".join(missing[:5]))
+    manifest = Manifest(paths().figures / preset.key / "manifest.json")
+    damaged = sorted({str(p) for fig_id, spec in used.items() for k in range(spec.steps)
+                      for p in manifest.damaged(Manifest.image_id(fig_id, k))})
+    if damaged:
+        raise DeckError("rendered images differ from the size and hash their build recorded (edited or damaged; "
+                        "rebuild them with --force): " + ", ".join(damaged[:5]))
     encoded = 0
     if videos:
         from pipeline.deck.video import cached_video
@@ -242,8 +251,9 @@ def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir
     result = DeckResult(out, stats.slides, [pf.part for pf in part_files], len(used), stats.images,
                         stats.videos, stats.equations, rendered, cached, encoded)
     try:
+        mark_owned(staging, "slide deck")
         for rel, src in files.items():
-            _link(src, staging / rel)
+            _copy(src, staging / rel)
         (staging / "index.html").write_text(page, encoding="utf-8")
         timings["assemble"] = time.perf_counter() - tp
         if pdf:
@@ -261,13 +271,10 @@ def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir
     return result
 
 
-def _link(src: Path, dst: Path) -> None:
-    """Hard-link (instant, no copy) or copy when linking is not possible."""
+def _copy(src: Path, dst: Path) -> None:
+    """Copy (not hard-link: a later edit of a figure file must not change a built deck)."""
     dst.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        os.link(src, dst)
-    except OSError:
-        shutil.copy2(src, dst)
+    shutil.copyfile(src, dst)
 
 
 def _swap(staging: Path, out: Path) -> None:

@@ -48,7 +48,7 @@ FLAGS = (
 )
 INSTALL_HINT = (
     "install Chromium (Debian/Ubuntu as root: `apt-get update && apt-get install -y chromium`; "
-    "pipeline/build/bootstrap.sh does this where it can) or set CHROMIUM=/path/to/chrome"
+    "scripts/bootstrap.sh does this where it can) or set CHROMIUM=/path/to/chrome"
 )
 
 _KEYS = {  # key -> (code, windowsVirtualKeyCode)

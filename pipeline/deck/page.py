@@ -38,21 +38,13 @@ def roman(n: int) -> str:
     return ROMAN[n] if 0 < n < len(ROMAN) else str(n)
 
 
-def _srgb_hex(linear) -> str:
-    def enc(c: float) -> int:
-        c = min(max(c, 0.0), 1.0)
-        s = 12.92 * c if c <= 0.0031308 else 1.055 * c ** (1 / 2.4) - 0.055
-        return round(s * 255)
-
-    return "#" + "".join(f"{enc(c):02x}" for c in linear)
-
-
 def part_accents() -> dict[int, str]:
     """Part -> accent colour, from the figures' palette: I red (T), II green (N), III blue (B),
     IV purple (optimal framing)."""
     from pipeline import palette
 
-    return {1: _srgb_hex(palette.T), 2: _srgb_hex(palette.N), 3: _srgb_hex(palette.B), 4: _srgb_hex(palette.OPTIMAL)}
+    return {1: palette.to_hex(palette.T), 2: palette.to_hex(palette.N), 3: palette.to_hex(palette.B),
+            4: palette.to_hex(palette.OPTIMAL)}
 
 
 def _tint(hex_colour: str, amount: float = 0.9) -> str:

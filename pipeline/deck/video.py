@@ -5,15 +5,13 @@ The encoder is the ffmpeg that the `imageio-ffmpeg` wheel ships, so nothing is i
 system-wide.  Videos are cached by a hash of the step images and the settings
 (`figures/.deck-cache/video/`), so a deck rebuild after a text edit encodes nothing.
 
-    python -m pipeline.deck.video part1/belt_trick -q ci -o belt.mp4 [--hold 1 --fade .5]
+    python -m pipeline video part1/belt_trick -q ci -o belt.mp4 [--hold 1 --fade .5]
 """
 
 from __future__ import annotations
 
-import argparse
 import hashlib
 import os
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -101,46 +99,3 @@ def cached_video(paths: list[Path], cache_dir: Path, hold: float = 1.0, fade: fl
     if target.exists():
         return target, False
     return write_video(paths, target, hold, fade), True
-
-
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m pipeline.deck.video",
-                                description="Render (through the cache) a multi-step figure and write it as an MP4.")
-    p.add_argument("figure", help="figure id, e.g. part1/belt_trick")
-    p.add_argument("-q", "--quality", default="final", help="preset: ci, draft or final (default: final)")
-    p.add_argument("-o", "--output", help="output file (default: figures/video/<preset>/<id>.mp4)")
-    p.add_argument("--steps", help="steps to use, e.g. 1-3 or 1,3,5 (default: all)")
-    p.add_argument("--hold", type=float, default=1.0, help="seconds each step is held (default 1)")
-    p.add_argument("--fade", type=float, default=0.5, help="seconds of cross-fade between steps (default 0.5)")
-    args = p.parse_args(argv)
-
-    from pipeline.build.cli import _run
-    from pipeline.build.executor import FIGURES, image_paths
-    from pipeline.build.registry import UnknownFigure, discover
-    from pipeline.deck.slides import parse_steps
-    from pipeline.render import get_preset
-
-    registry = discover()
-    try:
-        (spec,) = registry.select([args.figure])
-        preset = get_preset(args.quality)
-        steps = parse_steps(args.steps) if args.steps else list(range(1, spec.steps + 1))
-    except (UnknownFigure, ValueError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    bad = [k for k in steps if k > spec.steps]
-    if bad:
-        print(f"error: {spec.id} has steps 1..{spec.steps}, not {bad[0]}", file=sys.stderr)
-        return 2
-    report = _run(preset, [spec], {}, plain=True)
-    if report is None or not report.ok:
-        return 1
-    paths = [image_paths(preset.key, spec.id, k - 1)["png"] for k in steps]
-    out = Path(args.output) if args.output else FIGURES / "video" / preset.key / f"{spec.id}.mp4"
-    write_video(paths, out, args.hold, args.fade)
-    print(f"wrote {out}")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

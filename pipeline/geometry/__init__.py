@@ -1,4 +1,4 @@
-"""Geometry layer: trimesh builders returning `Shape`s (DESIGN.md §2).
+"""Geometry layer: trimesh builders returning `Shape`s (docs/design.md §2).
 
 Imports numpy, trimesh, ``pipeline.palette`` and ``pipeline.algebra`` only.
 Conventions shared by all builders (see ``pipeline.geometry.tubes``): outward

@@ -1,4 +1,4 @@
-"""S³ drawn in the ball: the spherical projection trick as geometry (DESIGN.md §4, Part II).
+"""S³ drawn in the ball: the spherical projection trick as geometry (docs/design.md §4, Part II).
 
 A unit quaternion q is drawn at its vector part (q1, q2, q3) (``projections.ball``); the lost
 coordinate q0 = ±√(1 − |q|²) is shown as colour: warm (palette.NORTH) for q0 ≥ 0, cool

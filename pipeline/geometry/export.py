@@ -14,29 +14,24 @@ directories are created.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
+from pipeline.files import atomic_write_bytes
 from pipeline.geometry.shape import Shape, flatten
+from pipeline.palette import linear_to_srgb
 
 __all__ = ["SUFFIXES", "export"]
 
 SUFFIXES = (".ply", ".glb")
 
 
-def _linear_to_srgb(c: np.ndarray) -> np.ndarray:
-    c = np.clip(c, 0.0, 1.0)
-    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1 / 2.4) - 0.055)
-
-
 def _rgba(shape: Shape, srgb: bool) -> np.ndarray:
     n = len(shape.mesh.vertices)
     rgb = shape.colours if shape.colours is not None else np.tile(shape.look.colour, (n, 1))
-    rgb = _linear_to_srgb(rgb) if srgb else np.clip(rgb, 0.0, 1.0)
+    rgb = linear_to_srgb(rgb) if srgb else np.clip(rgb, 0.0, 1.0)
     alpha = np.full((n, 1), shape.look.opacity)
     return np.rint(np.hstack([rgb, alpha]) * 255).astype(np.uint8)
 
@@ -84,13 +79,5 @@ def export(shapes, path) -> Path:
             scene.add_geometry(m, node_name=f"{i:03d}_{label}", geom_name=f"{i:03d}_{label}")
         data = scene.export(file_type="glb")
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write_bytes(path, data)
     return path

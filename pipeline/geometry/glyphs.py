@@ -15,29 +15,15 @@ import numpy as np
 import trimesh
 
 from pipeline.algebra.frames import perpendicular
+from pipeline.checks import as_unit_vec3, as_vec3, positive
 from pipeline.geometry.shape import Shape
-from pipeline.geometry.tubes import _positive, curve_tube
+from pipeline.geometry.tubes import curve_tube
 from pipeline.palette import Material
 
 __all__ = ["angle_arc", "arc_midpoint", "arrow", "marker", "revolve", "triad"]
 
 
-def _vec3(name: str, v) -> np.ndarray:
-    a = np.asarray(v, dtype=np.float64)
-    if a.shape != (3,) or not np.isfinite(a).all():
-        raise ValueError(f"{name} must be a finite 3-vector, got {v!r}")
-    return a
-
-
-def _unit(name: str, v) -> np.ndarray:
-    a = _vec3(name, v)
-    norm = np.linalg.norm(a)
-    if norm < 1e-12:
-        raise ValueError(f"{name} must be non-zero, got {v!r}")
-    return a / norm
-
-
-def _basis(axis: np.ndarray):
+def axis_basis(axis: np.ndarray):
     """Right-handed (e1, e2, d) with d = axis (unit) and e1 = perpendicular(axis)."""
     e1 = perpendicular(axis)
     return e1, np.cross(axis, e1), axis
@@ -106,8 +92,8 @@ def revolve(
     sides = int(sides)
     if sides < 3:
         raise ValueError(f"sides must be at least 3, got {sides}")
-    origin = _vec3("origin", origin)
-    e1, e2, d = _basis(_unit("axis", axis))
+    origin = as_vec3(origin, "origin")
+    e1, e2, d = axis_basis(as_unit_vec3(axis, "axis"))
     checked = []
     for k, sec in enumerate(sections):
         sec = np.asarray(sec, dtype=np.float64)
@@ -142,13 +128,13 @@ def arrow(
     and ``head_length`` (default ``min(6·radius, 0.45·length)``).  Creases (base
     rim, shaft/cone step, cone foot) are split; the apex has one vertex per slice.
     """
-    a, b = _vec3("start", start), _vec3("end", end)
+    a, b = as_vec3(start, "start"), as_vec3(end, "end")
     length = float(np.linalg.norm(b - a))
     if length < 1e-12 * max(1.0, float(np.abs(a).max())):
         raise ValueError("zero-length arrow: start and end coincide")
-    radius = _positive("radius", radius)
-    hr = 2.2 * radius if head_radius is None else _positive("head_radius", head_radius)
-    hl = min(6.0 * radius, 0.45 * length) if head_length is None else _positive("head_length", head_length)
+    radius = positive(radius, "radius")
+    hr = 2.2 * radius if head_radius is None else positive(head_radius, "head_radius")
+    hl = min(6.0 * radius, 0.45 * length) if head_length is None else positive(head_length, "head_length")
     if hr <= radius:
         raise ValueError(f"head_radius ({hr}) must exceed the shaft radius ({radius})")
     if hl > length:
@@ -190,25 +176,25 @@ def triad(
     err = float(np.abs(f.T @ f - np.eye(3)).max())
     if err > 1e-3:
         raise ValueError(f"frame is not orthonormal (max |F^T F - I| = {err:.2e})")
-    length = _positive("length", length)
+    length = positive(length, "length")
     if style == "ghost":
         materials = ("ghost",) * 3
     elif style is not None:
         raise ValueError(f"unknown triad style {style!r}; expected None or 'ghost'")
     if len(materials) != 3:
         raise ValueError(f"materials must name 3 materials, got {materials!r}")
-    o = _vec3("origin", origin)
+    o = as_vec3(origin, "origin")
     return [arrow(o, o + length * f[:, k], radius, material=materials[k], name=f"{name}.{'TNB'[k]}") for k in range(3)]
 
 
 def _arc_setup(axis, angle, radius, start, center, pitch, tube_radius):
-    n = _unit("axis", axis)
+    n = as_unit_vec3(axis, "axis")
     angle = float(angle)
     if not np.isfinite(angle) or angle == 0.0:
         raise ValueError(f"angle must be finite and non-zero, got {angle!r}")
-    radius = _positive("radius", radius)
-    c = _vec3("center", center)
-    s = perpendicular(n) if start is None else _vec3("start", start)
+    radius = positive(radius, "radius")
+    c = as_vec3(center, "center")
+    s = perpendicular(n) if start is None else as_vec3(start, "start")
     s = s - (s @ n) * n
     if np.linalg.norm(s) < 1e-9:
         raise ValueError("start must not be parallel to axis")
@@ -277,7 +263,7 @@ def angle_arc(
     start, else 4.5·tube_radius (more than head plus tube).  For animations across
     2π, pass ``pitch`` explicitly so it does not switch on between frames.
     """
-    tube_radius = _positive("tube_radius", tube_radius)
+    tube_radius = positive(tube_radius, "tube_radius")
     n, angle, radius, s, c, pitch, at = _arc_setup(axis, angle, radius, start, center, pitch, tube_radius)
     speed = np.hypot(radius, pitch / (2 * np.pi))  # arc length per radian
     total = abs(angle) * speed
@@ -314,8 +300,8 @@ def marker(
 
     Normals are the exact radial directions.
     """
-    c = _vec3("center", center)
-    radius = _positive("radius", radius)
+    c = as_vec3(center, "center")
+    radius = positive(radius, "radius")
     ico = trimesh.creation.icosphere(subdivisions=int(subdivisions), radius=1.0)
     unit = np.asarray(ico.vertices)
     unit = unit / np.linalg.norm(unit, axis=1, keepdims=True)

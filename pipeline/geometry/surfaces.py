@@ -12,9 +12,10 @@ import numpy as np
 import trimesh
 
 from pipeline.algebra.frames import as_curve
-from pipeline.geometry.glyphs import _basis, _unit, _vec3, marker, revolve
+from pipeline.checks import as_unit_vec3, as_vec3, positive
+from pipeline.geometry.glyphs import axis_basis, marker, revolve
 from pipeline.geometry.shape import Shape
-from pipeline.geometry.tubes import _positive, curve_tube
+from pipeline.geometry.tubes import curve_tube
 from pipeline.palette import Material
 
 __all__ = ["disc", "great_circle", "shell", "sphere", "sphere_curve", "torus"]
@@ -42,12 +43,12 @@ def shell(
     """A thin closed spherical shell: the outer sphere of ``radius`` plus an inner
     sphere of ``radius - thickness`` facing inward (towards the centre), so the
     solid between them has positive volume (two watertight components)."""
-    radius = _positive("radius", radius)
-    thickness = _positive("thickness", thickness)
+    radius = positive(radius, "radius")
+    thickness = positive(thickness, "thickness")
     if thickness >= radius:
         raise ValueError(f"thickness ({thickness}) must be smaller than radius ({radius})")
     outer = sphere(center, radius, material, subdivisions)
-    c = _vec3("center", center)
+    c = as_vec3(center, "center")
     unit = outer.normals
     k = len(unit)
     verts = np.concatenate([outer.mesh.vertices, c + (radius - thickness) * unit])
@@ -67,16 +68,16 @@ def disc(
 ) -> Shape:
     """A thin closed cylinder (a coin) centred on ``center``, faces perpendicular to
     ``normal``, ``thickness`` thick; flat faces and rim have their own vertices."""
-    radius = _positive("radius", radius)
-    h = _positive("thickness", thickness) / 2
+    radius = positive(radius, "radius")
+    h = positive(thickness, "thickness") / 2
     sections = [[(0.0, -h), (radius, -h)], [(radius, -h), (radius, h)], [(radius, h), (0.0, h)]]
     return revolve(sections, center, normal, sides, material, name)
 
 
 def _circle(normal, radius, center, samples):
-    e1, e2, _ = _basis(_unit("normal", normal))
+    e1, e2, _ = axis_basis(as_unit_vec3(normal, "normal"))
     phi = 2 * np.pi * np.arange(samples) / samples
-    return _vec3("center", center) + radius * (np.cos(phi)[:, None] * e1 + np.sin(phi)[:, None] * e2)
+    return as_vec3(center, "center") + radius * (np.cos(phi)[:, None] * e1 + np.sin(phi)[:, None] * e2)
 
 
 def great_circle(
@@ -92,7 +93,7 @@ def great_circle(
     """A closed thin tube along the circle of ``radius`` about ``center`` in the plane
     perpendicular to ``normal`` (a great circle of the sphere of that radius),
     running counter-clockwise about ``normal``."""
-    radius = _positive("radius", radius)
+    radius = positive(radius, "radius")
     samples = int(samples)
     if samples < 3:
         raise ValueError(f"samples must be at least 3, got {samples}")
@@ -119,9 +120,9 @@ def sphere_curve(
     tubed twist-free (``curve_tube``).  Every vertex is within ``tube_radius`` of
     that lifted sphere.  Pass points dense enough that chords follow the sphere.
     """
-    radius = _positive("radius", radius)
-    lift = _positive("lift", lift)
-    c = _vec3("center", center)
+    radius = positive(radius, "radius")
+    lift = positive(lift, "lift")
+    c = as_vec3(center, "center")
     p = np.asarray(points, dtype=np.float64)
     if p.ndim != 2 or p.shape[1] != 3:
         raise ValueError(f"points must have shape (n, 3), got {p.shape}")
@@ -146,8 +147,8 @@ def torus(
     name: str = "torus",
 ) -> Shape:
     """A torus of revolution about ``normal`` (closed, watertight, exact normals)."""
-    major_radius = _positive("major_radius", major_radius)
-    minor_radius = _positive("minor_radius", minor_radius)
+    major_radius = positive(major_radius, "major_radius")
+    minor_radius = positive(minor_radius, "minor_radius")
     if minor_radius >= major_radius:
         raise ValueError("minor_radius must be smaller than major_radius")
     pts = _circle(normal, major_radius, center, int(major_samples))
@@ -159,15 +160,15 @@ def plate(centre, across, up, width, height, thickness=0.015, material="ghost", 
     centred on `centre`, its width along `across` and its height along `up` (made
     perpendicular to `across`); the thin direction is across × up.  Flat faces with their own
     vertices and normals (crisp edges), outward winding; watertight after merging vertices."""
-    c = _vec3("centre", centre)
-    a = _unit("across", across)
-    u = _vec3("up", up)
+    c = as_vec3(centre, "centre")
+    a = as_unit_vec3(across, "across")
+    u = as_vec3(up, "up")
     u = u - (u @ a) * a
     if np.linalg.norm(u) < 1e-9:
         raise ValueError("plate: `up` must not be parallel to `across`")
     u = u / np.linalg.norm(u)
-    width, height = _positive("width", width), _positive("height", height)
-    thickness = _positive("thickness", thickness)
+    width, height = positive(width, "width"), positive(height, "height")
+    thickness = positive(thickness, "thickness")
     w = np.cross(a, u)
     half = np.array([width, height, thickness]) / 2
     axes = np.stack([a, u, w])  # rows: local x, y, z

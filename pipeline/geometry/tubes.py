@@ -1,7 +1,7 @@
 """Tubes and ribbons swept along sampled curves with given frames.
 
 Every sweep places a 2D cross-section in the plane spanned by ``N_i, B_i`` of the
-frame at sample i (columns ``T, N, B`` of ``frames[i]``, DESIGN.md §3) and joins
+frame at sample i (columns ``T, N, B`` of ``frames[i]``, docs/design.md §3) and joins
 consecutive cross-sections with quads.  Nothing here invents frames except
 ``curve_tube``, which asks ``pipeline.algebra.frames`` for a twist-free one.
 
@@ -32,6 +32,7 @@ from pipeline.algebra.frames import (
     tangents,
     twist_frames,
 )
+from pipeline.checks import positive
 from pipeline.geometry.shape import Shape
 from pipeline.palette import Material
 from pipeline.palette import material as resolve_material
@@ -40,13 +41,6 @@ __all__ = ["curve_tube", "frame_tube", "ribbon"]
 
 # Frames must be orthonormal to this tolerance (max |F^T F - I|).
 _ORTHO_TOL = 1e-5
-
-
-def _positive(name: str, value) -> float:
-    v = float(value)
-    if not np.isfinite(v) or v <= 0.0:
-        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-    return v
 
 
 def _orthonormal_frames(frames, n: int) -> np.ndarray:
@@ -208,7 +202,7 @@ def frame_tube(
     Vertices: n·sides (+ 2·(sides+1) for caps); faces 2·sides per segment.
     """
     p = as_curve(points, closed)
-    radius = _positive("radius", radius)
+    radius = positive(radius, "radius")
     sides = int(sides)
     if sides < 3:
         raise ValueError(f"sides must be at least 3, got {sides}")
@@ -224,7 +218,7 @@ def frame_tube(
     tube = Shape(_mesh(v, f), material, nrm, None if col is None else col[sample], name)
     if stripe is None:
         return tube
-    sr = 0.3 * radius if stripe_radius is None else _positive("stripe_radius", stripe_radius)
+    sr = 0.3 * radius if stripe_radius is None else positive(stripe_radius, "stripe_radius")
     strip = frame_tube(
         p + radius * n,
         np.stack([t, n, b], axis=2),
@@ -326,8 +320,8 @@ def ribbon(
     p = as_curve(points, closed)
     if axis not in (1, 2):
         raise ValueError(f"axis must be 1 (width along N) or 2 (width along B), got {axis!r}")
-    width = _positive("width", width)
-    thickness = _positive("thickness", thickness)
+    width = positive(width, "width")
+    thickness = positive(thickness, "thickness")
     f = _orthonormal_frames(frames, len(p))
     if colours is not None and two_tone is not None:
         raise ValueError("give colours or two_tone, not both")

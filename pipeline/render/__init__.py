@@ -1,4 +1,4 @@
-"""Render layer: Stage -> physically lit, denoised image files (DESIGN §2, §5).
+"""Render layer: Stage -> physically lit, denoised image files (docs/design.md §2, §5).
 
 Importing this package first decides the libLLVM behind Mitsuba's `llvm_ad_rgb` (a cached
 subprocess probe) and sets DRJIT_LIBLLVM_PATH: import `pipeline.render` BEFORE anything
@@ -15,8 +15,7 @@ _variant.prepare_environment()
 _LAZY = {
     "draw_overlay": "labels", "layout_overlay": "labels", "paste_overlay": "labels",
     "read_exr": "output", "to_srgb": "output", "write_exr": "output", "write_png": "output",
-    "PRESETS": "presets", "Preset": "presets", "get_preset": "presets",
-    "RenderResult": "render", "render_stage": "render",
+    "RenderResult": "render", "render_stage": "render", "render_image": "image",
     "STUDIO_VERSION": "scene", "build_scene": "scene",
     "select_variant": "variant", "variant_info": "variant", "planned_variant": "variant",
 }
@@ -34,17 +33,15 @@ def __getattr__(name):
 
 
 __all__ = [
-    "PRESETS",
     "STUDIO_VERSION",
-    "Preset",
     "RenderResult",
     "build_scene",
     "draw_overlay",
     "layout_overlay",
     "paste_overlay",
-    "get_preset",
     "planned_variant",
     "read_exr",
+    "render_image",
     "render_stage",
     "select_variant",
     "to_srgb",

@@ -7,12 +7,13 @@ include_raw=True.
 
 from __future__ import annotations
 
-import contextlib
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from pipeline.files import atomic_path
+from pipeline.palette import linear_to_srgb
 
 _LAYERS = {  # result attribute -> EXR channel names
     "color": ("R", "G", "B"),
@@ -29,32 +30,6 @@ WHITEN_START = 1.6  # brightest channel above which colours blend towards white 
 WHITEN_SPAN = 1.5
 PNG_LEVEL = 3  # zlib level: 2x faster than the default 6 for ~20% larger slides
 EXR_THREADS = max(1, os.cpu_count() or 1)
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-_UMASK = _umask()  # read once at import: os.umask is process-wide, toggling it is not thread-safe
-
-
-@contextlib.contextmanager
-def atomic_path(path: str | os.PathLike, suffix: str | None = None):
-    """Yield a temp path in the target's folder; os.replace it onto `path` on success, else delete it."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix or path.suffix)
-    os.close(fd)
-    try:
-        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; figures are ordinary files
-        yield tmp
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
 
 
 def _image(arr, channels: int, what: str) -> np.ndarray:
@@ -146,11 +121,6 @@ def tonemap(color: np.ndarray, knee: float = TONEMAP_KNEE) -> np.ndarray:
         peak = np.max(mapped, axis=-1, keepdims=True)
         out[hot] = np.clip(mapped + w * (peak - mapped), 0.0, 1.0)
     return out
-
-
-def linear_to_srgb(x: np.ndarray) -> np.ndarray:
-    x = np.clip(x, 0.0, 1.0)
-    return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
 
 
 _LUT_SIZE = 1 << 16

@@ -1,6 +1,6 @@
 """Render a Stage: beauty pass (plain `path`), guide pass (AOV-only), OIDN denoise on the CPU.
 
-DESIGN §5: wrapping `path` in `aov` costs ~2.4x in Mitsuba 3.9.1, so the beauty image is a plain
+docs/design.md §5: wrapping `path` in `aov` costs ~2.4x in Mitsuba 3.9.1, so the beauty image is a plain
 `path` render and albedo / normal / depth come from an AOV-only integrator at a few spp.
 Determinism: fixed seed, box filter, power-of-two spp (multijitter) and a fixed Dr.Jit thread
 count (variant.select_variant) give identical pixels run to run.
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pipeline.render.presets import Preset, get_preset
+from pipeline.presets import Preset, get_preset
 from pipeline.render.scene import build_scene, load_integrators
 from pipeline.render.variant import select_variant
 from pipeline.stage import Camera, Stage

@@ -1,6 +1,6 @@
 """Stage -> Mitsuba scene: the ONE place Mitsuba scene dicts are built.
 
-Meshes go straight from trimesh arrays into `mi.Mesh` (DESIGN §5; no temporary files).
+Meshes go straight from trimesh arrays into `mi.Mesh` (docs/design.md §5; no temporary files).
 
 The studio (one look for the whole deck), all placed relative to the camera and the scene's
 bounding sphere (centre c, radius r) so every figure is lit alike at any scale:
@@ -27,8 +27,8 @@ import re
 import numpy as np
 
 from pipeline.geometry.shape import Shape
+from pipeline.presets import Preset, get_preset
 from pipeline.render.materials import VERTEX_COLOR, bsdf_dict, is_masked
-from pipeline.render.presets import Preset, get_preset
 from pipeline.render.variant import select_variant
 from pipeline.stage import Camera, Stage
 
@@ -51,7 +51,7 @@ def _aov_spec() -> str:
 
 
 def sampler_dict(spp: int) -> dict:
-    """Stratified `multijitter` (DESIGN §5: best with OIDN).  Mitsuba's stratified samplers
+    """Stratified `multijitter` (docs/design.md §5: best with OIDN).  Mitsuba's stratified samplers
     (multijitter, stratified, ldsampler) need a square sample count and round others up
     (32 -> 35), so presets use powers of four."""
     return {"type": "multijitter", "sample_count": int(spp)}

@@ -1,4 +1,4 @@
-"""Choose the Mitsuba variant, and the libLLVM behind `llvm_ad_rgb`, safely (DESIGN §5).
+"""Choose the Mitsuba variant, and the libLLVM behind `llvm_ad_rgb`, safely (docs/design.md §5).
 
 Dr.Jit 1.5 loads libLLVM when `drjit` is *imported*, from `DRJIT_LIBLLVM_PATH` if set (no
 fallback if that file fails) or else the last `libLLVM*.so*` in the system folders.  LLVM 14 is
@@ -37,6 +37,9 @@ from dataclasses import asdict, dataclass
 from importlib import metadata
 from pathlib import Path
 
+from pipeline.config import paths
+from pipeline.files import atomic_write_text
+
 VARIANTS = ("llvm_ad_rgb", "scalar_rgb")
 MIN_LLVM = 17  # Dr.Jit 1.5 needs LLVM >= 17 in practice (15/16 abort, 14 is refused).
 PROBE_TIMEOUT = 180.0  # seconds; first kernel compile of the probe takes a few seconds
@@ -48,7 +51,6 @@ INSTALL_HINT = (
 )
 _DISABLED_NAME = "no-usable-libLLVM.so"  # a path that cannot load: keeps Dr.Jit off bad LLVMs
 
-_REPO = Path(__file__).resolve().parents[2]
 _LIB_RE = re.compile(r"^libLLVM(?:-(\d+)(?:[.\d]*))?\.so(?:\.(\d+)[.\d]*)?$")
 
 _state: dict = {}  # process-wide: what prepare_environment / select_variant decided
@@ -72,8 +74,7 @@ class ProbeResult:
 def cache_dir(explicit: str | os.PathLike | None = None) -> Path:
     if explicit is not None:
         return Path(explicit)
-    env = os.environ.get("PIPELINE_CACHE_DIR")
-    return Path(env) if env else _REPO / ".cache"
+    return paths().cache
 
 
 def llvm_version(path: str | os.PathLike) -> int | None:
@@ -167,15 +168,7 @@ def _load_cache(cdir: Path) -> dict:
 def _store_cache(cdir: Path, data: dict) -> None:
     try:
         cdir.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=cdir, prefix=".variant.", suffix=".json")
-        try:
-            with os.fdopen(fd, "w") as f:
-                json.dump(data, f, indent=1, sort_keys=True)
-            os.replace(tmp, cdir / "variant.json")
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        atomic_write_text(cdir / "variant.json", json.dumps(data, indent=1, sort_keys=True))
     except OSError as exc:  # a read-only checkout must not break rendering
         warnings.warn(f"could not write the variant probe cache in {cdir}: {exc}", stacklevel=3)
 

@@ -26,8 +26,8 @@ def frame_arrows(origin_xy, frame2, length=0.6, radius=0.025, style=None, labels
     labs = []
     if labels:
         pad = length + 0.15 + 0.1 * length
-        labs = [Label(r"$\hat{\mathbf{T}}$", at=o + pad * t, colour="#a8200f"),
-                Label(r"$\hat{\mathbf{N}}$", at=o + pad * n, colour="#1d7a45")]
+        labs = [Label(r"$\hat{\mathbf{T}}$", at=o + pad * t, colour="T"),
+                Label(r"$\hat{\mathbf{N}}$", at=o + pad * n, colour="N")]
     return shapes, labs
 
 

@@ -40,7 +40,7 @@ def composition():
         ]
         labels += [Label(text, at=origin + (0, 0, -1.25), size=0.85),
                    Label(r"$\theta$", at=arc_midpoint(axis, angle, radius=0.58, start=start,
-                                                      center=origin + 0.25 * axis), colour="#9c1046", size=0.8)]
+                                                      center=origin + 0.25 * axis), colour="angle", size=0.8)]
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=(0, 0, 0.05), azimuth=-70, elevation=20, fov=16),
                  caption="the middle and right frames agree: quaternion multiplication composes rotations")

@@ -37,8 +37,8 @@ def half_angle():
         marker(m, radius=0.075, material="south"),
     ]
     labels += [
-        Label(r"$\theta$", at=arc_midpoint(Z, THETA, radius=0.58, start=x, center=o), colour="#9c1046"),
-        Label(r"$\theta/2$", at=arc_midpoint(Z, THETA / 2, radius=0.6, start=x, center=c), colour="#9c1046"),
+        Label(r"$\theta$", at=arc_midpoint(Z, THETA, radius=0.58, start=x, center=o), colour="angle"),
+        Label(r"$\theta/2$", at=arc_midpoint(Z, THETA / 2, radius=0.6, start=x, center=c), colour="angle"),
         Label(r"$(a,\,b)$", at=p + [0.05, 0.28, 0.0]),
         Label(r"$(-a,\,-b)$", at=m + [0.0, -0.3, 0.0]),
     ]

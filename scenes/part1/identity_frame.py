@@ -20,13 +20,13 @@ def identity_frame():
     start = np.cross(AXIS, [1.0, 0.0, 0.0])
     start /= np.linalg.norm(start)
     names = (r"$\hat{\mathbf{x}}$", r"$\hat{\mathbf{y}}$", r"$\hat{\mathbf{z}}$")
-    colours = ("#a8200f", "#1d7a45", "#1f4f9e")
+    colours = ("T", "N", "B")
     labels = [Label(n, at=LEFT + 1.15 * e, colour=c) for n, e, c in zip(names, np.eye(3), colours, strict=True)]
     labels += [Label(r"$I$", at=LEFT + (-0.25, -0.25, -0.25)),
                Label(r"$M = R(\theta,\hat{\mathbf{n}})$", at=RIGHT + 1.25 * m[:, 0] + (0, 0, 0.2)),
-               Label(r"$\hat{\mathbf{n}}$", at=RIGHT + 1.65 * AXIS, colour="#8a6a00"),
+               Label(r"$\hat{\mathbf{n}}$", at=RIGHT + 1.65 * AXIS, colour="axis"),
                Label(r"$\theta$", at=arc_midpoint(AXIS, THETA, radius=0.62, start=start, center=RIGHT + 0.3 * AXIS),
-                     colour="#9c1046")]
+                     colour="angle")]
     return Stage(
         objects=[
             triad(np.eye(3), origin=LEFT, length=0.95),

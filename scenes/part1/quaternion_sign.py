@@ -32,7 +32,7 @@ def quaternion_sign():
         ]
         labels += [Label(name, at=origin + (0, 0, -1.0), size=1.2),
                    Label(rf"${np.degrees(angle):.0f}^\circ$", at=arc_midpoint(AXIS, angle, radius=0.66, start=start,
-                                                                           center=centre), colour="#9c1046")]
+                                                                           center=centre), colour="angle")]
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=(0, 0, 0.1), azimuth=-70, elevation=20, fov=16),
                  caption="q = (cos 50°, n̂ sin 50°) and −q = (cos 230°, n̂ sin 230°): R(q) = R(−q)")

@@ -48,7 +48,7 @@ def rotations_s1(step):
     start = lift(pts[-2])[0]
     objects.append(angle_arc(Z, BETA, radius=0.4, start=start, tube_radius=0.012))
     labels += [
-        Label(r"$50^\circ$", at=arc_midpoint(Z, BETA, radius=0.58, start=start), colour="#9c1046"),
+        Label(r"$50^\circ$", at=arc_midpoint(Z, BETA, radius=0.58, start=start), colour="angle"),
         Label(rf"$(a'+ib')^{{{step + 1}}}(a+ib)$", at=lift(1.38 * pts[-1])[0]),
     ]
     return Stage(objects=objects, labels=labels, camera=top_camera(target=(0, 0, 0), elevation=70),

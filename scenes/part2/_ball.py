@@ -14,12 +14,6 @@ from pipeline.scene import Camera, curve_tube
 
 __all__ = ["ball_outline", "ball_points", "hemisphere_colours", "signed_pieces", "split_by_sign"]
 
-# Label text colours: darker shades of the palette colours, readable on the light studio.
-TEXT = {
-    "T": "#a8200f", "N": "#1d7a45", "B": "#1f4f9e", "axis": "#8a6a00", "angle": "#9c1046",
-    "north": "#b35900", "south": "#1b6b8f", "frenet": "#1f4f9e", "parallel": "#1d7a45",
-    "geodesic": "#b35900", "optimal": "#6c2c91", "ink": "#1a1a1a", "grey": "#555555",
-}
 
 
 def unit(v) -> np.ndarray:

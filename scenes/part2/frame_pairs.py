@@ -22,7 +22,7 @@ from pipeline.scene import (
     triad,
 )
 
-from ._ball import TEXT, ball_outline, ball_points, hemisphere, hemisphere_colours, unit
+from ._ball import ball_outline, ball_points, hemisphere, hemisphere_colours, unit
 
 # The two frames: points cos φ U + sin φ W of one great circle, chosen so that its ellipse is clearly
 # elliptic (semi-axes 1 along E2 and MINOR along E1) and its plane faces the camera.
@@ -93,13 +93,13 @@ def frame_pairs():
         objects.append(triad(frame, origin=origin, length=0.7 if key else 0.55, radius=0.03 if key else 0.022))
     mid = arc[len(arc) // 2]
     labels = [
-        Label(r"$q_a$", at=BALL_C + ends[0] + 0.2 * unit(ends[0]), colour=TEXT["north"]),
-        Label(r"$q_b$", at=BALL_C + ends[1] + 0.2 * unit(ends[1]), colour=TEXT["north"]),
-        Label(r"$0$", at=BALL_C + (0.0, 0.0, -0.2), colour=TEXT["grey"], size=0.7),
+        Label(r"$q_a$", at=BALL_C + ends[0] + 0.2 * unit(ends[0]), colour="north"),
+        Label(r"$q_b$", at=BALL_C + ends[1] + 0.2 * unit(ends[1]), colour="north"),
+        Label(r"$0$", at=BALL_C + (0.0, 0.0, -0.2), colour="grey", size=0.7),
         Label(r"slerp$(q_a,q_b,t)$", at=BALL_C + 0.45 * mid + (-0.15, 0, 0.5), size=0.8),
-        Label(r"$q_a$", at=STRIP[0] + (0, 0, -0.85), colour=TEXT["north"]),
-        Label(r"$q_b$", at=STRIP[-1] + (0, 0, -0.85), colour=TEXT["north"]),
-        Label(r"$t=\frac{1}{2}$", at=STRIP[2] + (0, 0, -0.85), colour=TEXT["grey"], size=0.8),
+        Label(r"$q_a$", at=STRIP[0] + (0, 0, -0.85), colour="north"),
+        Label(r"$q_b$", at=STRIP[-1] + (0, 0, -0.85), colour="north"),
+        Label(r"$t=\frac{1}{2}$", at=STRIP[2] + (0, 0, -0.85), colour="grey", size=0.8),
     ]
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=16),

@@ -17,7 +17,7 @@ from pipeline.algebra import hopf, projections
 from pipeline.geometry.surfaces import torus
 from pipeline.scene import Camera, Label, Stage, curve_tube, figure, marker, palette, sphere, sphere_curve
 
-from ._ball import TEXT, sphere_points, steady_camera
+from ._ball import sphere_points, steady_camera
 
 M = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, -1.0], [-1.0, 0.0, 0.0]])  # x̂ -> −ẑ, ŷ -> x̂, ẑ -> −ŷ (a rotation)
 SAMPLES = 240
@@ -39,7 +39,7 @@ def colour_of(p):
     lon = np.arctan2(p[2], p[1]) % (2 * np.pi)
     lat = np.arcsin(np.clip(p[0], -1, 1))
     r, g, b = colorsys.hls_to_rgb(lon / (2 * np.pi), 0.5 + 0.22 * lat / (np.pi / 2), 0.75)
-    return tuple(float(c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4) for c in (r, g, b))
+    return tuple(palette.srgb_decode(c) for c in (r, g, b))
 
 
 def base_points(step):
@@ -116,7 +116,7 @@ def hopf_fibration(step):
         objects += [curve_tube(np.array([[0, 0, -2.8], [0, 0, 2.8]]), radius=0.025, material="curve", name="axis"),
                     curve_tube(np.array([[np.cos(a), np.sin(a), 0] for a in np.linspace(0, 2 * np.pi, 129)[:-1]]),
                                radius=0.02, closed=True, material="curve", name="core")]
-        labels += [Label(r"fibre over $\hat{\mathbf{x}}$: through $\infty$", at=(0, 0, 3.1), colour=TEXT["grey"],
+        labels += [Label(r"fibre over $\hat{\mathbf{x}}$: through $\infty$", at=(0, 0, 3.1), colour="grey",
                          size=0.75)]
     captions = [
         "two points of S², two fibres: great circles of S³ that project to linked circles",

@@ -12,7 +12,7 @@ import numpy as np
 from pipeline.algebra import curves, frames
 from pipeline.scene import Camera, Label, Stage, curve_tube, figure, frame_tube, marker, triad
 
-from ._ball import TEXT, ball_outline, signed_pieces, sphere_points, steady_camera
+from ._ball import ball_outline, signed_pieces, sphere_points, steady_camera
 
 KNOT = curves.torus_knot(p=2, q=3, R=1.0, r=0.4)
 T = np.linspace(0.0, 2 * np.pi, 361)  # one period, both ends (the last frame is compared with the first)
@@ -84,11 +84,11 @@ def knot_quaternion_map(step):
     first, last = pieces[0][0][0], pieces[-1][0][-1]
     objects += [marker(first, radius=0.075, material=name, name="start"),
                 marker(last, radius=0.06, material="marker", name="end")]
-    colour = TEXT[name]
+    colour = name
     alpha = np.degrees(closing_angle(name))
     closes = np.allclose(fr.q[0], fr.q[-1], atol=1e-6)
     labels = [Label(NAMES[name], at=KNOT_AT + (0, 0, 1.2), colour=colour),
-              Label(r"$t=0$", at=pts[0] + (0.05, 0, -0.5), colour=TEXT["grey"], size=0.75)]
+              Label(r"$t=0$", at=pts[0] + (0.05, 0, -0.5), colour="grey", size=0.75)]
     if closes:
         labels.append(Label(r"$q(0)=q(2\pi)$", at=first + (0.0, 0, 0.25), colour=colour, size=0.8))
     else:
@@ -96,8 +96,8 @@ def knot_quaternion_map(step):
         labels += [Label(r"$q(0)$", at=first + (0.0, 0, 0.25), colour=colour, size=0.8),
                    Label(end_text, at=last + (0.0, 0, -0.26), size=0.75)]
     labels += [
-        Label(r"$q_0\geq 0$", at=NORTH_C + (0, 0, -R - 0.3), colour=TEXT["north"], size=0.85),
-        Label(r"$q_0<0$", at=SOUTH_C + (0, 0, -R - 0.3), colour=TEXT["south"], size=0.85),
+        Label(r"$q_0\geq 0$", at=NORTH_C + (0, 0, -R - 0.3), colour="north", size=0.85),
+        Label(r"$q_0<0$", at=SOUTH_C + (0, 0, -R - 0.3), colour="south", size=0.85),
     ]
     captions = {
         "frenet": "Frenet: the frame closes up, its quaternion path ends at −q(0), the same frame",

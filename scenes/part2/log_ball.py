@@ -23,7 +23,7 @@ from pipeline.scene import (
     quaternion,
 )
 
-from ._ball import TEXT, ball_outline, dashed, hemisphere_colours, signed_pieces, sphere_points, steady_camera, unit
+from ._ball import ball_outline, dashed, hemisphere_colours, signed_pieces, sphere_points, steady_camera, unit
 
 PI = np.pi
 LINE_AXIS = unit([0.55, -0.25, 0.8])  # step 1: θ from 0 to 4π about this axis
@@ -94,10 +94,10 @@ def log_step():
                 marker(-PI * LINE_AXIS, radius=0.16, material="south", name="minus_one")]
     labels = [
         Label(r"$\log q=\frac{\theta}{2}\,\hat{\mathbf{n}}$", at=(PI + 0.75, 0, 1.2), size=0.85),
-        Label(r"$q=-1$", at=1.17 * PI * LINE_AXIS, colour=TEXT["south"], size=0.8),
-        Label(r"$q=-1$", at=-1.15 * PI * LINE_AXIS, colour=TEXT["south"], size=0.8),
-        Label(r"$q_0\geq 0$", at=(PI / 2 + 0.75, 0, -0.6), colour=TEXT["north"], size=0.8),
-        Label(r"$|\mathbf{x}|=\pi$: one point", at=(0, 0, -PI - 0.5), colour=TEXT["south"], size=0.85),
+        Label(r"$q=-1$", at=1.17 * PI * LINE_AXIS, colour="south", size=0.8),
+        Label(r"$q=-1$", at=-1.15 * PI * LINE_AXIS, colour="south", size=0.8),
+        Label(r"$q_0\geq 0$", at=(PI / 2 + 0.75, 0, -0.6), colour="north", size=0.8),
+        Label(r"$|\mathbf{x}|=\pi$: one point", at=(0, 0, -PI - 0.5), colour="south", size=0.85),
     ]
     return Stage(objects=objects, labels=labels, camera=CAMERA,
                  caption="S³ fills the ball of radius π; the whole boundary sphere is the point −1")
@@ -126,10 +126,10 @@ def rotvec_step():
                          head_length=0.35, material="curve"))
     (exit_, entry), = crossing(q)
     labels = [
-        Label(r"$\theta\,\hat{\mathbf{n}}$", at=0.55 * start + (0, 0, 0.35), colour=TEXT["axis"], size=0.9),
-        Label(r"$\pi\,\hat{\mathbf{m}}$", at=exit_ * 1.13, colour=TEXT["angle"], size=0.9),
-        Label(r"$-\pi\,\hat{\mathbf{m}}$", at=entry * 1.13, colour=TEXT["angle"], size=0.9),
-        Label("identity", at=(0.45, 0, -0.3), colour=TEXT["grey"], size=0.75),
+        Label(r"$\theta\,\hat{\mathbf{n}}$", at=0.55 * start + (0, 0, 0.35), colour="axis", size=0.9),
+        Label(r"$\pi\,\hat{\mathbf{m}}$", at=exit_ * 1.13, colour="angle", size=0.9),
+        Label(r"$-\pi\,\hat{\mathbf{m}}$", at=entry * 1.13, colour="angle", size=0.9),
+        Label("identity", at=(0.45, 0, -0.3), colour="grey", size=0.75),
         Label(r"$|\theta\,\hat{\mathbf{n}}|=\pi$: antipodes glued", at=(0, 0, -PI - 0.5), size=0.85),
     ]
     return Stage(objects=objects, labels=labels, camera=CAMERA,

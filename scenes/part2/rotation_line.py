@@ -22,17 +22,7 @@ from pipeline.scene import (
     triad,
 )
 
-from ._ball import (
-    TEXT,
-    ball_outline,
-    ball_points,
-    dashed,
-    hemisphere,
-    signed_pieces,
-    sphere_points,
-    steady_camera,
-    unit,
-)
+from ._ball import ball_outline, ball_points, dashed, hemisphere, signed_pieces, sphere_points, steady_camera, unit
 
 STEPS = 8
 AXIS = unit([0.5, -0.22, 0.84])
@@ -95,20 +85,20 @@ def rotation_line(step):
         arrow(TRIAD_AT - 0.9 * AXIS, TRIAD_AT + 1.45 * AXIS, radius=0.018, material="axis"),
         angle_arc(AXIS, theta, radius=0.36, start=start, center=arc_c, pitch=PITCH, tube_radius=0.012),
     ]
-    north_txt, south_txt = TEXT["north"], TEXT["south"]
+    north_txt, south_txt = "north", "south"
     labels = [
-        Label(r"$\hat{\mathbf{n}}$", at=TRIAD_AT + 1.62 * AXIS, colour=TEXT["axis"]),
+        Label(r"$\hat{\mathbf{n}}$", at=TRIAD_AT + 1.62 * AXIS, colour="axis"),
         Label(r"$\theta$", at=arc_midpoint(AXIS, theta, radius=0.55, start=start, center=arc_c, pitch=PITCH),
-              colour=TEXT["angle"], size=0.85),
-        Label(r"$\hat{\mathbf{T}}$", at=TRIAD_AT + 1.15 * TRIAD_LEN * frame[:, 0], colour=TEXT["T"], size=0.8),
-        Label(r"$\hat{\mathbf{N}}$", at=TRIAD_AT + 1.15 * TRIAD_LEN * frame[:, 1], colour=TEXT["N"], size=0.8),
-        Label(r"$\hat{\mathbf{B}}$", at=TRIAD_AT + 1.15 * TRIAD_LEN * frame[:, 2], colour=TEXT["B"], size=0.8),
+              colour="angle", size=0.85),
+        Label(r"$\hat{\mathbf{T}}$", at=TRIAD_AT + 1.15 * TRIAD_LEN * frame[:, 0], colour="T", size=0.8),
+        Label(r"$\hat{\mathbf{N}}$", at=TRIAD_AT + 1.15 * TRIAD_LEN * frame[:, 1], colour="N", size=0.8),
+        Label(r"$\hat{\mathbf{B}}$", at=TRIAD_AT + 1.15 * TRIAD_LEN * frame[:, 2], colour="B", size=0.8),
         Label(r"$q=1$", at=NORTH_C + (0.3, 0, -0.16), colour=north_txt, size=0.75),
         Label(r"$q=-1$", at=SOUTH_C + (0.34, 0, -0.16), colour=south_txt, size=0.75),
-        Label(r"$\theta=\pi$", at=NORTH_C + 1.22 * AXIS, colour=TEXT["grey"], size=0.75),
-        Label(r"$\theta=\pi$", at=SOUTH_C + 1.22 * AXIS, colour=TEXT["grey"], size=0.75),
-        Label(r"$3\pi$", at=NORTH_C - 1.2 * AXIS, colour=TEXT["grey"], size=0.75),
-        Label(r"$3\pi$", at=SOUTH_C - 1.2 * AXIS, colour=TEXT["grey"], size=0.75),
+        Label(r"$\theta=\pi$", at=NORTH_C + 1.22 * AXIS, colour="grey", size=0.75),
+        Label(r"$\theta=\pi$", at=SOUTH_C + 1.22 * AXIS, colour="grey", size=0.75),
+        Label(r"$3\pi$", at=NORTH_C - 1.2 * AXIS, colour="grey", size=0.75),
+        Label(r"$3\pi$", at=SOUTH_C - 1.2 * AXIS, colour="grey", size=0.75),
         Label(r"north: $q_0\geq 0$", at=NORTH_C + (0, 0, -1.35), colour=north_txt, size=0.85),
         Label(r"south: $q_0<0$", at=SOUTH_C + (0, 0, -1.35), colour=south_txt, size=0.85),
     ]

@@ -10,7 +10,7 @@ import numpy as np
 from pipeline.algebra import projections
 from pipeline.scene import Camera, Label, Stage, curve_tube, disc, figure, great_circle, marker, palette, quaternion
 
-from ._ball import TEXT, ball_outline, dashed, hemisphere, unit
+from ._ball import ball_outline, dashed, hemisphere, unit
 
 PANELS = np.array([[-2.75, 0.0, 0.0], [0.0, 0.0, 0.0], [2.75, 0.0, 0.0]])
 CIRCLE_ANGLES = np.radians([58.0, 142.0, 218.0, 300.0])
@@ -62,8 +62,8 @@ def circle_panel(c):
                  marker(down, radius=0.065, material=hemisphere(s), name="interval_point")]
     labels = [
         Label(r"$y=\pm\sqrt{1-x^2}$", at=c + (0, 0, -1.32), size=0.75),
-        Label(r"$-1$", at=c + (-1.22, 0, 0.0), colour=TEXT["grey"], size=0.75),
-        Label(r"$+1$", at=c + (1.22, 0, 0.0), colour=TEXT["grey"], size=0.75),
+        Label(r"$-1$", at=c + (-1.22, 0, 0.0), colour="grey", size=0.75),
+        Label(r"$+1$", at=c + (1.22, 0, 0.0), colour="grey", size=0.75),
     ]
     return objs, labels
 
@@ -96,7 +96,7 @@ def ball_panel(c):
         objs += [curve_tube(np.array([c, c + xi]), radius=0.007, material="ghost"),
                  marker(c + xi, radius=0.07, material=hemisphere(s), name="ball_point")]
     labels = [Label(r"$q_0=\pm\sqrt{1-|\mathbf{q}|^2}$", at=c + (0, 0, -1.32), size=0.75),
-              Label(r"$1$", at=c + (0.12, 0, -0.16), colour=TEXT["grey"], size=0.7)]
+              Label(r"$1$", at=c + (0.12, 0, -0.16), colour="grey", size=0.7)]
     return objs, labels
 
 

@@ -11,7 +11,7 @@ import numpy as np
 from pipeline.algebra import splines
 from pipeline.scene import Camera, Label, Stage, curve_tube, figure, marker, quaternion, ribbon
 
-from ._ball import TEXT, ball_outline, ball_points, hemisphere_colours, sphere_points, steady_camera, unit
+from ._ball import ball_outline, ball_points, hemisphere_colours, sphere_points, steady_camera, unit
 
 # The keys, chosen by their points in the ball (vector parts, q0 > 0): the identity, then four frames
 # spread round the ball (rotations of 107°, 137°, 106° and 99°).
@@ -87,12 +87,12 @@ def spline_figure(step):
     for i in sp.key_index:  # the ribbon at t = 0, 1, 2, ...: the key frames, where the method interpolates
         objects.append(marker(path[i], radius=0.075, material="marker" if interpolates else "ghost",
                               name="ribbon_key"))
-    labels = [Label(rf"$q_{k}$", at=p + 0.22 * unit(p - BALL_C + 1e-9), colour=TEXT["ink"], size=0.75)
+    labels = [Label(rf"$q_{k}$", at=p + 0.22 * unit(p - BALL_C + 1e-9), colour="ink", size=0.75)
               for k, p in enumerate(keys_x)]
     ends = path[sp.key_index[[0, -1]]]
     labels += [
-               Label(r"$t=0$", at=ends[0] + (0, 0, -0.3), colour=TEXT["grey"], size=0.75),
-               Label(rf"$t={len(KEYS) - 1}$", at=ends[1] + (0, 0, 0.3), colour=TEXT["grey"], size=0.75),
+               Label(r"$t=0$", at=ends[0] + (0, 0, -0.3), colour="grey", size=0.75),
+               Label(rf"$t={len(KEYS) - 1}$", at=ends[1] + (0, 0, 0.3), colour="grey", size=0.75),
                Label(r"ribbon: $\hat{\mathbf{T}}$ along, $\hat{\mathbf{N}}$ across, blue face $\hat{\mathbf{B}}$",
-                     at=RIBBON_START + (1.0, 0, -0.75), colour=TEXT["grey"], size=0.7)]
+                     at=RIBBON_START + (1.0, 0, -0.75), colour="grey", size=0.7)]
     return Stage(objects=objects, labels=labels, camera=CAMERA, caption=f"{name}: {note}")

@@ -6,13 +6,6 @@ from pipeline.geometry import ball
 from pipeline.geometry.ball import hemisphere_colours
 from pipeline.scene import curve_tube, marker, palette, shell
 
-# Label (text) colours: darker sRGB versions of the palette, readable on the light backdrop.
-INK = {
-    "T": "#a8200f", "N": "#1d7a45", "B": "#1f4f9e",
-    "frenet": "#1f4f9e", "parallel": "#1d7a45", "geodesic": "#b35c00", "optimal": "#6c2c8a",
-    "north": "#b35c00", "south": "#1f6f93", "angle": "#9c1046", "curve": "#3a3a44",
-}
-
 # The stripe that marks N on a framed tube: a light cream, visible on every framing colour.
 STRIPE = palette.Material("plastic", palette.srgb_to_linear("#f4efe0"), roughness=0.3)
 

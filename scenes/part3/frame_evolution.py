@@ -12,7 +12,7 @@ import numpy as np
 from pipeline.algebra import evolution
 from pipeline.scene import Camera, Label, Stage, figure, frame_tube, marker, triad
 
-from ._common import INK, STRIPE, laid_out
+from ._common import STRIPE, laid_out
 
 HELIX_KAPPA, HELIX_TAU = 1.0, 0.35
 SPIRAL_RATE = 0.55  # κ(s) = SPIRAL_RATE s
@@ -64,10 +64,10 @@ def frame_evolution(step):
         objects.append(triad(fr[i], origin=pts[i], length=0.6, radius=0.022))
     j = shown[-1]
     labels = [
-        Label(r"$s_0$", at=pts[0] + (0.0, 0.0, 0.35), colour=INK["curve"], size=0.85),
-        Label(r"$\hat{\mathbf{T}}$", at=pts[j] + 0.78 * fr[j][:, 0], colour=INK["T"], size=0.85),
-        Label(r"$\hat{\mathbf{N}}$", at=pts[j] + 0.78 * fr[j][:, 1], colour=INK["N"], size=0.85),
-        Label(r"$\hat{\mathbf{B}}$", at=pts[j] + 0.78 * fr[j][:, 2], colour=INK["B"], size=0.85),
+        Label(r"$s_0$", at=pts[0] + (0.0, 0.0, 0.35), colour="curve", size=0.85),
+        Label(r"$\hat{\mathbf{T}}$", at=pts[j] + 0.78 * fr[j][:, 0], colour="T", size=0.85),
+        Label(r"$\hat{\mathbf{N}}$", at=pts[j] + 0.78 * fr[j][:, 1], colour="N", size=0.85),
+        Label(r"$\hat{\mathbf{B}}$", at=pts[j] + 0.78 * fr[j][:, 2], colour="B", size=0.85),
     ]
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=(0, 0, 0), azimuth=RECIPES[step][4][0], elevation=RECIPES[step][4][1]),

@@ -13,7 +13,7 @@ import numpy as np
 from pipeline.algebra import curves, evolution
 from pipeline.scene import Camera, Label, Stage, arrow, figure, frame_tube, frames, great_circle
 
-from ._common import INK, STRIPE, laid_out
+from ._common import STRIPE, laid_out
 
 STEPS = 2
 RADIUS = 0.11
@@ -97,9 +97,9 @@ def frenet_vs_parallel(step):
     ]
     x0 = pts[len(pts) // 6, 0]
     labels = [
-        Label("Frenet", at=(x0, back[:, 1].max() + 0.5, 0.0), colour=INK["frenet"]),
-        Label("parallel transport", at=(x0, front[:, 1].min() - 0.55, 0.0), colour=INK["parallel"]),
-        Label(r"$\kappa = 0$", at=back[i0] + (0.0, 0.75, 0.3), colour=INK["angle"], size=0.9),
+        Label("Frenet", at=(x0, back[:, 1].max() + 0.5, 0.0), colour="frenet"),
+        Label("parallel transport", at=(x0, front[:, 1].min() - 0.55, 0.0), colour="parallel"),
+        Label(r"$\kappa = 0$", at=back[i0] + (0.0, 0.75, 0.3), colour="angle", size=0.9),
     ]
     caption = ("a plane S-curve: at κ = 0 the Frenet N jumps across; transported N stays"
                if step == 0 else

@@ -23,7 +23,7 @@ from pipeline.scene import (
     triad,
 )
 
-from ._common import INK, STRIPE, ball_curve, ball_points, ball_shell
+from ._common import STRIPE, ball_curve, ball_points, ball_shell
 
 STEPS = 3
 _H = curves.helix(a=0.6, b=0.28, turns=2.0)
@@ -70,11 +70,11 @@ def gauss_map_rings(step):
     objects.append(curve_tube(ball_points(ring(step), BALL_AT, BALL), radius=0.016, closed=True, material="angle"))
     x_i = ball_points(g.q[i:i + 1], BALL_AT, BALL)[0]
     labels = [
-        Label(r"$\hat{\mathbf{T}}$", at=pts[i] + 0.72 * t_i, colour=INK["T"], size=0.85),
-        Label(r"$\phi$", at=pts[i] + 0.55 * g.frames[i][:, 2] + 0.3 * g.frames[i][:, 1], colour=INK["angle"],
+        Label(r"$\hat{\mathbf{T}}$", at=pts[i] + 0.72 * t_i, colour="T", size=0.85),
+        Label(r"$\phi$", at=pts[i] + 0.55 * g.frames[i][:, 2] + 0.3 * g.frames[i][:, 1], colour="angle",
               size=0.85),
         Label(r"$q(s)$", at=x_i + (0.0, 0.0, 0.3), size=0.9),
-        Label(r"$q = 1$", at=BALL_AT + (0.0, 0.0, -0.22), colour=INK["curve"], size=0.7),
+        Label(r"$q = 1$", at=BALL_AT + (0.0, 0.0, -0.22), colour="curve", size=0.7),
     ]
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=(0, 0, 0), azimuth=AZIMUTH + 28, elevation=26),

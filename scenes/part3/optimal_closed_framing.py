@@ -24,7 +24,7 @@ from pipeline.scene import (
     marker,
 )
 
-from ._common import INK, STRIPE, ball_points, ball_shell
+from ._common import STRIPE, ball_points, ball_shell
 
 STEPS = 3
 KNOT = curves.torus_knot(2, 3, R=1.0, r=0.42)
@@ -84,7 +84,7 @@ def optimal_closed_framing(step):
         objects.append(arrow(base1, base1 + 0.45 * n1, radius=0.02, material="N"))
         objects.append(angle_arc(t0, o.defect, radius=0.42, start=n0, center=pts[0], tube_radius=0.012))
         labels += [Label(r"$\Delta$", at=arc_midpoint(t0, o.defect, radius=0.6, start=n0, center=pts[0]),
-                         colour=INK["angle"], size=0.9),
+                         colour="angle", size=0.9),
                    Label(r"$q(L) = q(0)\,h$", at=end_at, size=0.85, offset=(3.4, -0.9))]
         caption = f"parallel transport misses closure by Δ = {_degrees(o.defect)} (≡ −∫τ ds mod 2π)"
     else:
@@ -95,7 +95,7 @@ def optimal_closed_framing(step):
         caption = (f"φ(s) = −Δₙ K(s)/K, Δₙ = {_degrees(cls.delta)}: closes at {'+' if cls.sign > 0 else '−'}q(0);"
                    f" length {cls.length:.2f} (PT {o.K_total / 2:.2f})")
     name = "parallel transport" if step == 0 else f"optimal, class {'+' if cls.sign > 0 else '−'}q(0)"
-    labels.append(Label(name, at=KNOT_AT + (0.15, 1.7, 0.0), colour=INK[material]))
+    labels.append(Label(name, at=KNOT_AT + (0.15, 1.7, 0.0), colour=material))
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=50),
                  caption=caption)

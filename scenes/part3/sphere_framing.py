@@ -27,7 +27,7 @@ from pipeline.scene import (
     triad,
 )
 
-from ._common import INK, ball_points
+from ._common import ball_points
 
 GRID = surface_frames.sphere_geodesic_reference(n_theta=13, n_phi=17)  # theta step 15°, phi step 22.5°
 LATITUDES = (3, 6, 9)  # theta = 45°, 90°, 135°
@@ -69,17 +69,17 @@ def sphere_framing():
         marker(DISC_AT, radius=0.05, material="north"),
     ]
     labels = [
-        Label("north pole", at=SPHERE_AT + (0.0, 0.0, 1.3), colour=INK["north"], size=0.85),
-        Label(r"$q = 1$", at=DISC_AT + (0.0, 0.0, 0.2), colour=INK["north"], size=0.85),
-        Label(r"rim $q_0 = 0$: the south pole", at=DISC_AT + (0.0, -DISC, -0.32), colour=INK["angle"], size=0.85),
-        Label(r"$q_1$", at=DISC_AT + (1.15 * DISC, 0.0, 0.0), colour=INK["curve"], size=0.75),
-        Label(r"$q_2$", at=DISC_AT + (0.0, 1.15 * DISC, 0.0), colour=INK["curve"], size=0.75),
-        Label("south pole", at=SPHERE_AT + (0.0, 0.0, -1.45), colour=INK["angle"], size=0.85),
+        Label("north pole", at=SPHERE_AT + (0.0, 0.0, 1.3), colour="north", size=0.85),
+        Label(r"$q = 1$", at=DISC_AT + (0.0, 0.0, 0.2), colour="north", size=0.85),
+        Label(r"rim $q_0 = 0$: the south pole", at=DISC_AT + (0.0, -DISC, -0.32), colour="angle", size=0.85),
+        Label(r"$q_1$", at=DISC_AT + (1.15 * DISC, 0.0, 0.0), colour="curve", size=0.75),
+        Label(r"$q_2$", at=DISC_AT + (0.0, 1.15 * DISC, 0.0), colour="curve", size=0.75),
+        Label("south pole", at=SPHERE_AT + (0.0, 0.0, -1.45), colour="angle", size=0.85),
     ]
     f = GRID.frames[6, 12]  # the frame facing the camera (theta = 90°, phi = 270°)
     p = SPHERE_AT + GRID.points[6, 12]
     for col, (name, ink) in enumerate(((r"$\mathbf{e}_1$", "T"), (r"$\mathbf{e}_2$", "N"), (r"$\mathbf{N}$", "B"))):
-        labels.append(Label(name, at=p + 0.45 * f[:, col], colour=INK[ink], size=0.8))
+        labels.append(Label(name, at=p + 0.45 * f[:, col], colour=ink, size=0.8))
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=32),
                  caption="q = normalize(1 + ẑ·N, ẑ × N):  q₃ ≡ 0, latitude θ ↦ circle of radius sin θ/2")

@@ -10,8 +10,6 @@ import numpy as np
 from pipeline.algebra import curves
 from pipeline.scene import Camera, Label, Stage, arrow, curve_tube, figure, marker, shell, sphere_curve
 
-from ._common import INK
-
 KNOT = curves.torus_knot(2, 3, R=1.0, r=0.42)
 SAMPLES = 720
 T = KNOT.parameters(SAMPLES)
@@ -45,10 +43,10 @@ def tantrix_figure():
         marker(SPHERE_AT + t0, radius=0.06),
     ]
     labels = [
-        Label(r"$\mathbf{x}(s)$", at=x0 + (-0.25, -0.1, -0.22), colour=INK["curve"]),
-        Label(r"$\hat{\mathbf{T}}(s)$", at=x0 + 1.05 * t0 + (0, 0, 0.15), colour=INK["T"]),
-        Label(r"$\hat{\mathbf{T}}(s)$", at=SPHERE_AT + 1.3 * t0, colour=INK["T"]),
-        Label(r"$S^2$", at=SPHERE_AT + (-0.85, 0.0, 1.0), colour=INK["curve"]),
+        Label(r"$\mathbf{x}(s)$", at=x0 + (-0.25, -0.1, -0.22), colour="curve"),
+        Label(r"$\hat{\mathbf{T}}(s)$", at=x0 + 1.05 * t0 + (0, 0, 0.15), colour="T"),
+        Label(r"$\hat{\mathbf{T}}(s)$", at=SPHERE_AT + 1.3 * t0, colour="T"),
+        Label(r"$S^2$", at=SPHERE_AT + (-0.85, 0.0, 1.0), colour="curve"),
     ]
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=45),

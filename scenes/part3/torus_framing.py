@@ -15,7 +15,7 @@ import numpy as np
 from pipeline.algebra import projections, quaternion, surface_frames
 from pipeline.scene import Camera, Label, Stage, curve_tube, figure, grid_surface, palette, triad
 
-from ._common import INK, hemisphere_colours
+from ._common import hemisphere_colours
 
 R_MAJOR, R_MINOR = 1.0, 0.4
 SURFACE = surface_frames.torus_coordinate_frames(R_MAJOR, R_MINOR, n_u=145, n_v=73)  # u, v in [0, 2π]
@@ -75,9 +75,9 @@ def torus_framing():
     ucirc, vcirc = ucircs[1], vcircs[3]
     labels = [
         Label(r"$u$", at=ucirc[45] + (0.0, 0.0, 0.2), colour="#8a6a00", size=0.9),
-        Label(r"$v$", at=vcirc[9] + (0.0, -0.15, 0.15), colour=INK["angle"], size=0.9),
-        Label(r"the torus in $\mathbb{R}^3$", at=TORUS_AT + (0.0, -1.35, -0.75), colour=INK["curve"], size=0.85),
-        Label(r"its frames $q(u, v)$ in $S^3$", at=MAP_AT + (0.0, -1.35, -0.75), colour=INK["curve"], size=0.85),
+        Label(r"$v$", at=vcirc[9] + (0.0, -0.15, 0.15), colour="angle", size=0.9),
+        Label(r"the torus in $\mathbb{R}^3$", at=TORUS_AT + (0.0, -1.35, -0.75), colour="curve", size=0.85),
+        Label(r"its frames $q(u, v)$ in $S^3$", at=MAP_AT + (0.0, -1.35, -0.75), colour="curve", size=0.85),
     ]
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=35),

@@ -25,18 +25,6 @@ MIRROR_M = Material("plastic", srgb_to_linear("#7fa8d8"), roughness=0.15, opacit
 MIRROR_N = Material("plastic", srgb_to_linear("#8cc99a"), roughness=0.15, opacity=0.35)
 PLANE = Material("plastic", srgb_to_linear("#f2c46d"), roughness=0.2, opacity=0.35)
 
-# Label colours (sRGB), a little darker than the materials so text reads on the light floor.
-INK = "#1a1a1a"
-INK_X = "#3a3a48"
-INK_IMAGE = "#5e2a80"
-INK_MIDWAY = "#8a5aa3"
-INK_AXIS = "#8a6a00"
-INK_MIRROR = "#3c6496"
-INK_ANGLE = "#9c1046"
-INK_NORTH = "#b35a00"
-INK_SOUTH = "#1f6f93"
-INK_T, INK_N, INK_B = "#a8200f", "#1d7a45", "#1f4f9e"
-
 
 def unit(v) -> np.ndarray:
     v = np.asarray(v, dtype=float)

@@ -11,19 +11,7 @@ import numpy as np
 from pipeline.algebra import clifford
 from pipeline.scene import Camera, Label, Stage, angle_arc, arc_midpoint, arrow, disc, figure, triad
 
-from ._common import (
-    CL2,
-    IMAGE,
-    INK,
-    INK_ANGLE,
-    INK_AXIS,
-    INK_IMAGE,
-    INK_X,
-    PLANE,
-    coords,
-    unit,
-    vec,
-)
+from ._common import CL2, IMAGE, PLANE, coords, unit, vec
 
 LEFT, RIGHT = np.array([-2.3, 0.0, 0.0]), np.array([0.7, 0.0, 0.0])
 FRAME_AT = np.array([2.75, 0.0, 0.0])  # the right panel's frame R e_i R̃, beside its plane
@@ -77,11 +65,11 @@ def _left():
         angle_arc(normal, THETA, radius=0.45, start=vw, center=LEFT),
     ]
     labels = [
-        Label(r"$\mathbf{e}_1$", at=LEFT + 1.32 * E1_WORLD, colour=INK, size=0.85),
-        Label(r"$\mathbf{e}_2$", at=LEFT + 1.3 * E2_WORLD + 0.12 * E1_WORLD, colour=INK, size=0.85),
-        Label(r"$\mathbf{v}$", at=LEFT + 1.18 * vw, colour=INK_X),
-        Label(r"$R\mathbf{v}\tilde{R}$", at=LEFT + 1.22 * rvw, colour=INK_IMAGE),
-        Label(r"$\theta$", at=arc_midpoint(normal, THETA, radius=0.62, start=vw, center=LEFT), colour=INK_ANGLE),
+        Label(r"$\mathbf{e}_1$", at=LEFT + 1.32 * E1_WORLD, colour="ink", size=0.85),
+        Label(r"$\mathbf{e}_2$", at=LEFT + 1.3 * E2_WORLD + 0.12 * E1_WORLD, colour="ink", size=0.85),
+        Label(r"$\mathbf{v}$", at=LEFT + 1.18 * vw, colour="vector"),
+        Label(r"$R\mathbf{v}\tilde{R}$", at=LEFT + 1.22 * rvw, colour="image"),
+        Label(r"$\theta$", at=arc_midpoint(normal, THETA, radius=0.62, start=vw, center=LEFT), colour="angle"),
         Label(r"$\mathrm{Cl}(2)^+\cong\mathbb{C}$:  $\mathbf{e}_{12}^2=-1$", at=LEFT - 1.5 * E2_WORLD, size=0.9),
         Label(r"$R=e^{-\mathbf{e}_{12}\theta/2}\ \leftrightarrow\ e^{-i\theta/2}$", at=LEFT - 2.0 * E2_WORLD,
               size=0.8),
@@ -102,12 +90,12 @@ def _right():
         angle_arc(N3, THETA, radius=0.8, start=v, center=RIGHT),
     ]
     labels = [
-        Label(r"$\mathbf{n}$", at=RIGHT + 1.42 * N3, colour=INK_AXIS),
-        Label(r"$B=I\mathbf{n}$", at=RIGHT + 0.75 * unit(0.6 * v - rv), colour=INK, size=0.85),
-        Label(r"$\mathbf{v}$", at=RIGHT + 1.17 * v, colour=INK_X),
-        Label(r"$R\mathbf{v}\tilde{R}$", at=RIGHT + 1.25 * rv, colour=INK_IMAGE),
-        Label(r"$\theta$", at=arc_midpoint(N3, THETA, radius=0.95, start=v, center=RIGHT), colour=INK_ANGLE),
-        Label(r"$R\,\mathbf{e}_i\tilde{R}$", at=FRAME_AT + (0.0, 0.0, -0.95), colour=INK, size=0.85),
+        Label(r"$\mathbf{n}$", at=RIGHT + 1.42 * N3, colour="axis"),
+        Label(r"$B=I\mathbf{n}$", at=RIGHT + 0.75 * unit(0.6 * v - rv), colour="ink", size=0.85),
+        Label(r"$\mathbf{v}$", at=RIGHT + 1.17 * v, colour="vector"),
+        Label(r"$R\mathbf{v}\tilde{R}$", at=RIGHT + 1.25 * rv, colour="image"),
+        Label(r"$\theta$", at=arc_midpoint(N3, THETA, radius=0.95, start=v, center=RIGHT), colour="angle"),
+        Label(r"$R\,\mathbf{e}_i\tilde{R}$", at=FRAME_AT + (0.0, 0.0, -0.95), colour="ink", size=0.85),
         Label(r"$\mathrm{Cl}(3)^+\cong\mathbb{H}$", at=(RIGHT + FRAME_AT) / 2 - 1.5 * E2_WORLD, size=0.9),
         Label(r"$i=\mathbf{e}_3\mathbf{e}_2,\ j=\mathbf{e}_1\mathbf{e}_3,\ k=\mathbf{e}_2\mathbf{e}_1$",
               at=(RIGHT + FRAME_AT) / 2 - 2.0 * E2_WORLD, size=0.8),

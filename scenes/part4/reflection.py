@@ -9,7 +9,7 @@ import numpy as np
 from pipeline.algebra import clifford
 from pipeline.scene import Camera, Label, Stage, arrow, curve_tube, disc, figure, marker
 
-from ._common import IMAGE, INK_AXIS, INK_IMAGE, INK_MIRROR, INK_X, MIRROR_M, coords, unit, vec
+from ._common import IMAGE, MIRROR_M, coords, unit, vec
 
 NORMAL = unit([1.0, -0.6, 0.15])  # the mirror's unit normal n
 X = np.array([0.65, -0.3, 1.15])  # the vector reflected
@@ -36,10 +36,10 @@ def reflection():
             marker(foot, radius=0.035),
         ],
         labels=[
-            Label(r"$\mathbf{x}$", at=X + 0.16 * unit(X), colour=INK_X),
-            Label(r"$\mathbf{n}$", at=0.92 * NORMAL, colour=INK_AXIS),
-            Label(r"$-\mathbf{n}\mathbf{x}\mathbf{n}$", at=r + 0.22 * unit(r), colour=INK_IMAGE),
-            Label("mirror ⊥ n", at=centre - 0.8 * MIRROR_RADIUS * unit(foot), colour=INK_MIRROR, size=0.8),
+            Label(r"$\mathbf{x}$", at=X + 0.16 * unit(X), colour="vector"),
+            Label(r"$\mathbf{n}$", at=0.92 * NORMAL, colour="axis"),
+            Label(r"$-\mathbf{n}\mathbf{x}\mathbf{n}$", at=r + 0.22 * unit(r), colour="image"),
+            Label("mirror ⊥ n", at=centre - 0.8 * MIRROR_RADIUS * unit(foot), colour="mirror", size=0.8),
         ],
         camera=Camera.looking_at(target=(0.0, 0, 0.3), azimuth=-95, elevation=12),
         caption="−n x n = x − 2(x·n) n: the part along n flips, the part in the mirror stays",

@@ -23,7 +23,7 @@ from pipeline.scene import (
     triad,
 )
 
-from ._common import CL2, CL3, INK, INK_AXIS, INK_NORTH, INK_SOUTH, unit
+from ._common import CL2, CL3, unit
 
 # --- Spin(3): one rotor and its negative
 AXIS = unit([0.5, 0.2, 0.84])  # rotation axis n; B = I n is the plane of the rotation
@@ -74,7 +74,7 @@ def spin2_point(phi):
 def _spin3():
     (x, sx), (y, sy) = ball_points()
     frame = clifford.versor_to_matrix(rotor3())
-    hemis = {1.0: ("north", INK_NORTH), -1.0: ("south", INK_SOUTH)}
+    hemis = {1.0: ("north", "north"), -1.0: ("south", "south")}
     objects = [
         shell(radius=1.0, thickness=0.01),
         curve_tube(np.array([-1.0 * AXIS, 1.0 * AXIS]), radius=0.008, material="ghost"),
@@ -89,9 +89,9 @@ def _spin3():
         Label(r"$R$", at=x + 0.2 * unit(x) + (0, 0, 0.08), colour=hemis[float(sx)][1]),
         Label(r"$-R$", at=y + 0.22 * unit(y) - (0, 0, 0.08), colour=hemis[float(sy)][1]),
         Label(r"$1$", at=(0.0, 0.0, -0.17), size=0.8),
-        Label(r"$\hat{\mathbf{n}}$", at=TRIAD_AT + 1.36 * AXIS, colour=INK_AXIS),
-        Label(r"$\rho(R) = \rho(-R)$", at=TRIAD_AT + (0, 0, -1.05), colour=INK),
-        Label(r"Spin(3) $\cong S^3$", at=(0.0, 0.0, -1.36), colour=INK),
+        Label(r"$\hat{\mathbf{n}}$", at=TRIAD_AT + 1.36 * AXIS, colour="axis"),
+        Label(r"$\rho(R) = \rho(-R)$", at=TRIAD_AT + (0, 0, -1.05), colour="ink"),
+        Label(r"Spin(3) $\cong S^3$", at=(0.0, 0.0, -1.36), colour="ink"),
     ]
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=TRIAD_AT / 2, azimuth=VIEW_AZIMUTH, elevation=18),
@@ -106,8 +106,8 @@ def _spin2():
         great_circle((0, 0, 1), radius=1.0, tube_radius=0.03, material="curve"),
         curve_tube(loop, radius=0.03, closed=True, colours=colours),
     ]
-    labels = [Label("SO(2)", at=(1.0, -1.0, -0.05), colour=INK),
-              Label("Spin(2)", at=(-1.5, -0.45, LOOP_HEIGHT + 0.2), colour=INK)]
+    labels = [Label("SO(2)", at=(1.0, -1.0, -0.05), colour="ink"),
+              Label("Spin(2)", at=(-1.5, -0.45, LOOP_HEIGHT + 0.2), colour="ink")]
     for k, f in enumerate(PAIRS):
         base = so2_point(f)
         objects.append(marker(base, radius=0.06))
@@ -117,8 +117,8 @@ def _spin2():
                         curve_tube(np.array([p, base]), radius=0.007, material="ghost")]
             if k == 0:
                 labels.append(Label(name, at=p + 0.22 * unit(p - [0, 0, LOOP_HEIGHT]) * [1, 1, 0] + (0, 0, 0.1),
-                                    colour=INK_NORTH if s > 0 else INK_SOUTH))
-    labels.append(Label(r"$\rho(\pm R)$", at=so2_point(PAIRS[0]) * 1.33 - (0, 0, 0.1), colour=INK, size=0.9))
+                                    colour="north" if s > 0 else "south"))
+    labels.append(Label(r"$\rho(\pm R)$", at=so2_point(PAIRS[0]) * 1.33 - (0, 0, 0.1), colour="ink", size=0.9))
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=(0, 0, 0.6), azimuth=-75, elevation=28),
                  caption="Spin(2) wraps twice around SO(2): φ and φ + 2π (R and −R) are one rotation")

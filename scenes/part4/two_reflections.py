@@ -11,20 +11,7 @@ import numpy as np
 from pipeline.algebra import clifford
 from pipeline.scene import Camera, Label, Stage, angle_arc, arc_midpoint, arrow, curve_tube, figure, plate
 
-from ._common import (
-    IMAGE,
-    INK_ANGLE,
-    INK_AXIS,
-    INK_IMAGE,
-    INK_MIDWAY,
-    INK_MIRROR,
-    INK_X,
-    MIDWAY,
-    MIRROR_M,
-    MIRROR_N,
-    coords,
-    vec,
-)
+from ._common import IMAGE, MIDWAY, MIRROR_M, MIRROR_N, coords, vec
 
 STEPS = 4
 Z = np.array([0.0, 0.0, 1.0])  # the mirrors' intersection line: the rotation axis
@@ -79,25 +66,25 @@ def scene(alpha, shown):
         arrow((0, 0, 0), X, radius=0.028, material="curve"),
     ]
     labels = [
-        Label(r"$\mathbf{m}$", at=foot_m + 0.66 * m, colour=INK_AXIS),
-        Label(r"$\mathbf{n}$", at=foot_n + 0.66 * n, colour=INK_AXIS),
-        Label(r"$\alpha$", at=arc_midpoint(Z, alpha, radius=0.3, start=back_m), colour=INK_ANGLE, size=0.9),
-        Label(r"$\mathbf{x}$", at=1.15 * X, colour=INK_X),
-        Label("⊥ m", at=tag * back_m + 0.5 * MIRROR_HEIGHT * Z, colour=INK_MIRROR, size=0.8),
-        Label("⊥ n", at=tag * back_n + 0.5 * MIRROR_HEIGHT * Z, colour=INK_MIRROR, size=0.8),
+        Label(r"$\mathbf{m}$", at=foot_m + 0.66 * m, colour="axis"),
+        Label(r"$\mathbf{n}$", at=foot_n + 0.66 * n, colour="axis"),
+        Label(r"$\alpha$", at=arc_midpoint(Z, alpha, radius=0.3, start=back_m), colour="angle", size=0.9),
+        Label(r"$\mathbf{x}$", at=1.15 * X, colour="vector"),
+        Label("⊥ m", at=tag * back_m + 0.5 * MIRROR_HEIGHT * Z, colour="mirror", size=0.8),
+        Label("⊥ n", at=tag * back_n + 0.5 * MIRROR_HEIGHT * Z, colour="mirror", size=0.8),
     ]
     if shown >= 1:
         objects += [arrow((0, 0, 0), once, radius=0.028, material=MIDWAY),
                     curve_tube(np.array([X, once]), radius=0.007, material="ghost")]
-        labels.append(Label(r"$-\mathbf{m}\mathbf{x}\mathbf{m}$", at=1.2 * once, colour=INK_MIDWAY, size=0.9))
+        labels.append(Label(r"$-\mathbf{m}\mathbf{x}\mathbf{m}$", at=1.2 * once, colour="midway", size=0.9))
     if shown >= 2:
         objects += [arrow((0, 0, 0), twice, radius=0.03, material=IMAGE),
                     curve_tube(np.array([once, twice]), radius=0.007, material="ghost"),
                     angle_arc(Z, 2 * alpha, radius=0.55, start=X, tube_radius=0.012)]
-        labels += [Label(r"$(\mathbf{nm})\,\mathbf{x}\,(\mathbf{mn})$", at=1.22 * twice, colour=INK_IMAGE,
+        labels += [Label(r"$(\mathbf{nm})\,\mathbf{x}\,(\mathbf{mn})$", at=1.22 * twice, colour="image",
                          size=0.9),
                    # on the arc's first stretch, between x and the first mirror: a sector no vector crosses
-                   Label(r"$2\alpha$", at=0.72 * horizontal((X_ANGLE + FIRST_PLANE) / 2), colour=INK_ANGLE,
+                   Label(r"$2\alpha$", at=0.72 * horizontal((X_ANGLE + FIRST_PLANE) / 2), colour="angle",
                          size=0.9)]
     return objects, labels
 

@@ -1,4 +1,4 @@
-"""The belt trick's quaternion paths (DESIGN.md §4, Part I)."""
+"""The belt trick's quaternion paths (docs/design.md §4, Part I)."""
 
 import numpy as np
 import pytest

@@ -9,6 +9,7 @@ from scipy.linalg import expm
 
 from pipeline.algebra import curves as C
 from pipeline.algebra import frames as F
+from pipeline.algebra import integrators as I
 from pipeline.algebra import quaternion as Q
 
 RNG = np.random.default_rng(20240611)
@@ -43,7 +44,7 @@ def assert_rotations(frames, atol=1e-12):
 
 def test_frame_equation_matrix_is_the_square_root_of_the_3x3_system():
     w = RNG.normal(size=(20, 3))
-    A = F.quaternion_frame_equation_matrix(w)
+    A = I.quaternion_frame_equation_matrix(w)
     assert A.shape == (20, 4, 4)
     np.testing.assert_array_equal(A, -np.swapaxes(A, 1, 2))  # antisymmetric
     w2 = np.sum(w * w, axis=1)
@@ -65,7 +66,7 @@ def test_frame_equation_matrix_is_the_square_root_of_the_3x3_system():
 
 def test_frame_equation_matrix_validates_shape():
     with pytest.raises(ValueError, match=r"shape \(\.\.\., 3\)"):
-        F.quaternion_frame_equation_matrix([1.0, 2.0])
+        I.quaternion_frame_equation_matrix([1.0, 2.0])
 
 
 # --- the Magnus integrator -----------------------------------------------------------
@@ -88,7 +89,7 @@ def test_integrate_rates_matches_solve_ivp_to_fourth_order(frame):
     ref = solve_ivp(rhs, (0, 3), q0, t_eval=t, rtol=1e-13, atol=1e-14, method="DOP853").y.T
     errs = []
     for sub in (2, 4):
-        q = F.integrate_rates(omega_test, t, q0, substeps=sub, frame=frame)
+        q = I.integrate_rates(omega_test, t, q0, substeps=sub, frame=frame)
         np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-15)
         errs.append(np.abs(q - ref).max())
     assert errs[1] < 1e-8
@@ -98,17 +99,17 @@ def test_integrate_rates_matches_solve_ivp_to_fourth_order(frame):
 def test_integrate_rates_exact_for_constant_rate():
     w = np.array([0.4, -1.1, 2.0])
     t = np.linspace(0, 5, 11)
-    q = F.integrate_rates(lambda s: np.broadcast_to(w, (len(s), 3)), t, [1, 0, 0, 0], substeps=1)
+    q = I.integrate_rates(lambda s: np.broadcast_to(w, (len(s), 3)), t, [1, 0, 0, 0], substeps=1)
     np.testing.assert_allclose(q, Q.exp(0.5 * t[:, None] * w), atol=1e-14)
 
 
 def test_integrate_rates_validates():
     with pytest.raises(ValueError, match="strictly increasing"):
-        F.integrate_rates(omega_test, [0.0, 1.0, 1.0], [1, 0, 0, 0])
+        I.integrate_rates(omega_test, [0.0, 1.0, 1.0], [1, 0, 0, 0])
     with pytest.raises(ValueError, match="frame must be"):
-        F.integrate_rates(omega_test, [0.0, 1.0], [1, 0, 0, 0], frame="space")
+        I.integrate_rates(omega_test, [0.0, 1.0], [1, 0, 0, 0], frame="space")
     with pytest.raises(ValueError, match="not finite at t"):
-        F.integrate_rates(lambda s: np.full((len(s), 3), np.nan), [0.0, 1.0], [1, 0, 0, 0])
+        I.integrate_rates(lambda s: np.full((len(s), 3), np.nan), [0.0, 1.0], [1, 0, 0, 0])
 
 
 # --- Frenet ---------------------------------------------------------------------------
@@ -157,7 +158,7 @@ def test_frenet_quaternion_speed():
     dq = np.gradient(fr.q, t, axis=0, edge_order=2)
     want = 0.5 * knot.speed(t) * np.hypot(knot.curvature(t), knot.torsion(t))
     np.testing.assert_allclose(np.linalg.norm(dq, axis=1), want, rtol=1e-5)
-    w = F.angular_velocity(fr.q, t)
+    w = I.angular_velocity(fr.q, t)
     np.testing.assert_allclose(w[:, 1], 0.0, atol=1e-4)  # no rotation about N
 
 
@@ -261,7 +262,7 @@ def test_parallel_transport_is_the_bishop_equation():
     vt = (knot.speed(nodes) * knot.torsion(nodes)).reshape(-1, 4)
     integral = np.concatenate([[0.0], np.cumsum(half * (vt @ wq))])
     np.testing.assert_allclose(theta - theta[0], integral, atol=1e-9)
-    w = F.angular_velocity(pt.q, t)
+    w = I.angular_velocity(pt.q, t)
     want = v[:, None] * np.stack([np.zeros_like(k1), -k2, k1], axis=1)
     np.testing.assert_allclose(w, want, atol=2e-5 * np.abs(want).max())
 

@@ -1,4 +1,4 @@
-"""The Hopf fibration, its fibres and the Gauss linking number (DESIGN.md §4, Part II)."""
+"""The Hopf fibration, its fibres and the Gauss linking number (docs/design.md §4, Part II)."""
 
 import numpy as np
 import pytest

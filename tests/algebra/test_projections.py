@@ -1,4 +1,4 @@
-"""Projections of S³ into 3D (DESIGN.md §4, Part II): ball, discs, stereographic, gnomonic, log map."""
+"""Projections of S³ into 3D (docs/design.md §4, Part II): ball, discs, stereographic, gnomonic, log map."""
 
 import numpy as np
 import pytest

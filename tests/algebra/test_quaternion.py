@@ -293,7 +293,7 @@ def test_belt_trick_paths():
     q2 = Q.from_axis_angle(z, TAU * u)
     np.testing.assert_allclose(Q.to_matrix(q2[-1]), np.eye(3), atol=1e-15)
     np.testing.assert_allclose(q2[-1], [-1, 0, 0, 0], atol=1e-15)
-    # a 4 pi twist is a closed loop; DESIGN.md's explicit shrinking family
+    # a 4 pi twist is a closed loop; docs/design.md §4: the explicit shrinking family
     phi = TAU * u
     for s in np.linspace(0, 1, 11):
         psi = np.pi / 2 * (1 - s)

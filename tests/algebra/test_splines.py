@@ -1,4 +1,4 @@
-"""Interpolation on S³: slerp chains, squad, spherical Bézier, Kim-Kim-Shin, lerp+normalize (DESIGN.md §4, Part II)."""
+"""Interpolation on S³: slerp chains, squad, spherical Bézier, Kim-Kim-Shin, lerp+normalize (docs/design.md §4)."""
 
 import numpy as np
 import pytest

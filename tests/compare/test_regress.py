@@ -7,11 +7,11 @@ import shutil
 import numpy as np
 from PIL import Image
 
-from pipeline.build.executor import Builder, image_paths
-from pipeline.build.registry import FigureSpec
 from pipeline.compare.regress import reference_path, run_diff, stale_references, update_references
+from pipeline.executor import Builder, image_paths
+from pipeline.figures import FigureSpec
 from pipeline.geometry import arrow, marker
-from pipeline.render import get_preset
+from pipeline.presets import get_preset
 from pipeline.stage import Camera, Stage
 
 

@@ -7,12 +7,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pipeline.build.executor import image_title, render_image, seed_of
-from pipeline.build.registry import discover
 from pipeline.compare.rule import RULE, Rule, compare_images
+from pipeline.executor import seed_of
+from pipeline.figures import discover
 from pipeline.geometry.shape import Shape
 from pipeline.palette import Material, material
-from pipeline.render import get_preset
+from pipeline.presets import get_preset
+from pipeline.render import render_image
 from pipeline.stage import Stage
 
 CI = get_preset("ci")
@@ -22,7 +23,7 @@ SEED_OFFSET = 104729
 
 def render(fig_id, stage, step=0, seed_offset=0):
     spec = REG.figures[fig_id]
-    rgb, _, _ = render_image(stage, CI, seed_of(fig_id, step) + seed_offset, image_title(spec, step))
+    rgb, _, _ = render_image(stage, CI, seed_of(fig_id, step) + seed_offset, spec.image_title(step))
     return rgb
 
 

@@ -238,7 +238,7 @@ def test_ribbon_faces_have_flat_normals(helix):
 
 
 def belt_frames(u, s):
-    """Cross-section frames of the belt trick's shrinking 4π loop (DESIGN.md §4, Part I):
+    """Cross-section frames of the belt trick's shrinking 4π loop (docs/design.md §4, Part I):
     columns R(q)z, R(q)x, R(q)y, so T tilts away from the straight belt, even reverses."""
     phi, psi = 2 * np.pi * u, 0.5 * np.pi * (1 - s)
     c, sn = np.cos(psi), np.sin(psi)

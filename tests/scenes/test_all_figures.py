@@ -6,8 +6,7 @@ import warnings
 import numpy as np
 import pytest
 
-from pipeline.build.executor import image_title
-from pipeline.build.registry import discover
+from pipeline.figures import discover
 from pipeline.render.labels import draw_overlay, layout_overlay
 from pipeline.stage import Stage
 
@@ -33,7 +32,7 @@ def test_stage_is_finite_and_its_text_is_in_frame_and_apart(fig_id, step):
             uvz = cam.project(np.array([lab.at for lab in stage.labels]), w, h)
             assert np.all(uvz[:, 2] > 0), "a label is behind the camera"
             assert np.all((uvz[:, 0] >= 0) & (uvz[:, 0] <= w) & (uvz[:, 1] >= 0) & (uvz[:, 1] <= h))
-        title = image_title(REG.figures[fig_id], step)
+        title = REG.figures[fig_id].image_title(step)
         # The overlay draws every label, title and caption without warnings (nothing skipped or cut) ...
         with warnings.catch_warnings():
             warnings.simplefilter("error")

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from pipeline.algebra import complex2d, quaternion
-from pipeline.build.registry import discover
+from pipeline.figures import discover
 
 REG = discover()
 PART1 = {

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pipeline.algebra import hopf, projections, quaternion
-from pipeline.build.registry import discover
+from pipeline.figures import discover
 from pipeline.palette import material as resolve
 
 REG = discover()

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from pipeline import palette
-from pipeline.algebra import curves, frames, hopf, projections, quaternion, surface_frames
-from pipeline.build.registry import discover
+from pipeline.algebra import curves, frames, hopf, integrators, projections, quaternion, surface_frames
+from pipeline.figures import discover
 
 REG = discover()
 PART3 = {
@@ -211,7 +211,7 @@ def test_gauss_map_is_a_sign_continuous_parallel_transport_lift_of_the_tantrix()
     # Hopf image R(q) x̂ = T: the tantrix of the helix
     np.testing.assert_allclose(hopf.hopf(q), m.HELIX.tangent(m.S), atol=1e-9)
     # parallel transport: no body angular velocity about T
-    omega = frames.angular_velocity(q, m.S, frame="body")
+    omega = integrators.angular_velocity(q, m.S, frame="body")
     kappa = m.HELIX.curvature(m.S) * m.HELIX.speed(m.S)
     assert np.max(np.abs(omega[:, 0])) < 1e-3
     np.testing.assert_allclose(np.linalg.norm(omega, axis=1)[2:-2], kappa[2:-2], rtol=1e-3)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pipeline.algebra import clifford, quaternion, rotation4d
-from pipeline.build.registry import discover
+from pipeline.figures import discover
 
 REG = discover()
 PART4 = {

@@ -4,7 +4,7 @@
 #   2. the venv .venv with the exact versions of requirements.lock, and this project.
 # Safe to re-run; it does only what is missing.
 set -euo pipefail
-cd "$(dirname "$0")/../.."
+cd "$(dirname "$0")/.."
 PY="${PYTHON:-python3}"
 VENV=.venv
 

@@ -15,6 +15,10 @@ def _pow4(n: int) -> bool:
     return isinstance(n, int) and n > 0 and n & (n - 1) == 0 and (n.bit_length() - 1) % 2 == 0
 
 
+MIN_SIDE, MAX_SIDE = 8, 16384  # pixels a side
+MAX_SPP = 1 << 16
+
+
 @dataclass(frozen=True)
 class Preset:
     """name; width x height pixels; spp (beauty, a power of four); aov_spp (albedo/normal/depth
@@ -30,14 +34,17 @@ class Preset:
     overrides: tuple = field(default=(), compare=True)
 
     def __post_init__(self):
-        if self.width < 8 or self.height < 8:
-            raise ValueError(f"preset {self.name!r}: image must be at least 8x8, got {self.width}x{self.height}")
+        for what in ("width", "height"):
+            n = getattr(self, what)
+            if not isinstance(n, int) or not MIN_SIDE <= n <= MAX_SIDE:
+                raise ValueError(f"preset {self.name!r}: {what} must be a whole number of pixels from {MIN_SIDE} "
+                                 f"to {MAX_SIDE}, got {n!r}")
         for what in ("spp", "aov_spp"):
             n = getattr(self, what)
-            if not _pow4(n):
+            if not _pow4(n) or n > MAX_SPP:
                 raise ValueError(
                     f"preset {self.name!r}: {what} must be a power of four (1, 4, 16, 64, 256, 1024: "
-                    f"a square power of two for the stratified multijitter sampler), got {n}"
+                    f"a square power of two for the stratified multijitter sampler) up to {MAX_SPP}, got {n}"
                 )
         if self.max_depth < 2:
             raise ValueError(f"preset {self.name!r}: max_depth must be >= 2, got {self.max_depth}")

@@ -1,13 +1,17 @@
-"""`python -m pipeline`: list, build and clean the tutorial's figures."""
+"""`python -m pipeline`: list, build, compare, clean the tutorial's figures; build the deck; write videos.
+
+The top layer (docs/design.md §2): it parses arguments and calls the public functions of the layers
+below (`figures.discover`, `executor.build_figures`, `compare`, `deck`); it holds no build logic.
+"""
 
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
-import time
+from pathlib import Path
 
-from pipeline.build.registry import UnknownFigure, discover
+from pipeline.figures import UnknownFigure, discover
+from pipeline.presets import PRESETS, get_preset
 
 EPILOG = """examples:
   python -m pipeline list
@@ -17,8 +21,20 @@ EPILOG = """examples:
   python -m pipeline diff                           image regression against tests/reference
   python -m pipeline update-refs part1/euler_axis   accept new references for one figure
   python -m pipeline deck -q ci --pdf               the slide deck (figures/deck/) and its PDF
+  python -m pipeline video part1/belt_trick -q ci   a multi-step figure as an MP4
   python -m pipeline clean -q ci                    remove the ci outputs
 """
+
+PRESET_HELP = "; ".join(f"{p.name}: {p.width}x{p.height}, {p.spp} spp" for p in PRESETS.values())
+
+
+def _quality(parser: argparse.ArgumentParser, default: str = "final") -> None:
+    parser.add_argument("-q", "--quality", default=default, choices=list(PRESETS),
+                        help=f"render preset (default: {default}; {PRESET_HELP})")
+
+
+def _progress(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--no-progress", action="store_true", help="plain log lines instead of a progress bar")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -33,37 +49,52 @@ def _parser() -> argparse.ArgumentParser:
     ls.add_argument("patterns", nargs="*", help="figure ids or glob patterns")
     b = sub.add_parser("build", help="render what is stale (all figures when none are named)")
     b.add_argument("patterns", nargs="*", help="figure ids or glob patterns, e.g. part1/euler_axis 'part2/*'")
-    b.add_argument("-q", "--quality", default="final", help="preset: ci, draft or final (default: final)")
+    _quality(b)
     b.add_argument("--width", type=int, help="override the preset's width (pixels)")
     b.add_argument("--height", type=int, help="override the preset's height (pixels)")
     b.add_argument("--spp", type=int, help="override the preset's samples per pixel (a power of four: 4, 16, 64, ...)")
     b.add_argument("--force", action="store_true", help="re-render even when the cache is fresh")
-    b.add_argument("--no-progress", action="store_true", help="plain log lines instead of a progress bar")
+    _progress(b)
     d = sub.add_parser("diff", help="render at the ci preset and compare with tests/reference (HTML report)")
     d.add_argument("patterns", nargs="*", help="figure ids or glob patterns (default: all)")
-    d.add_argument("--no-progress", action="store_true", help="plain log lines instead of a progress bar")
+    _progress(d)
     u = sub.add_parser("update-refs", help="render at the ci preset and accept the images as new references")
     u.add_argument("patterns", nargs="*", help="figure ids or glob patterns (default: all)")
-    u.add_argument("--no-progress", action="store_true", help="plain log lines instead of a progress bar")
+    _progress(u)
     dk = sub.add_parser("deck", help="build the slide deck: figures/deck/index.html (and deck.pdf with --pdf)")
-    dk.add_argument("-q", "--quality", default="final", help="figure preset: ci, draft or final (default: final)")
+    _quality(dk)
     dk.add_argument("--pdf", action="store_true", help="also print figures/deck/deck.pdf with headless Chromium")
     dk.add_argument("--parts", help="only these parts, e.g. 1 or 1,3 (default: all)")
     dk.add_argument("--slides", help="folder with the partN.md slide files (default: scenes/)")
     dk.add_argument("--out", help="output folder (default: figures/deck)")
     dk.add_argument("--check", action="store_true", help="only check the slides (ids, steps, LaTeX)")
-    dk.add_argument("--no-progress", action="store_true", help="plain log lines instead of a progress bar")
-    c = sub.add_parser("clean", help="remove rendered outputs")
-    c.add_argument("-q", "--quality", help="only this preset (default: every preset)")
+    _progress(dk)
+    v = sub.add_parser("video", help="render (through the cache) a multi-step figure and write it as an MP4")
+    v.add_argument("figure", help="figure id, e.g. part1/belt_trick")
+    _quality(v)
+    v.add_argument("-o", "--output", help="output file (default: figures/video/<preset>/<id>.mp4)")
+    v.add_argument("--steps", help="steps to use, e.g. 1-3 or 1,3,5 (default: all)")
+    v.add_argument("--hold", type=float, default=1.0, help="seconds each step is held (default 1)")
+    v.add_argument("--fade", type=float, default=0.5, help="seconds of cross-fade between steps (default 0.5)")
+    c = sub.add_parser("clean", help="remove rendered outputs (only folders the pipeline wrote)")
+    c.add_argument("-q", "--quality", choices=list(PRESETS),
+                   help="only this preset's outputs (default: every output folder the pipeline wrote)")
+    c.add_argument("--stale", action="store_true",
+                   help="only the outputs of figures or steps that no longer exist (keeps everything else)")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
+    for stream in (sys.stdout, sys.stderr):  # titles hold θ, π, S³: never crash on an ASCII terminal
+        if hasattr(stream, "reconfigure"):
+            stream.reconfigure(errors="replace")
     args = _parser().parse_args(argv)
     if args.command == "clean":
         return _clean(args)
     if args.command == "deck":
         return _deck(args)
+    if args.command == "video":
+        return _video(args)
     registry = discover(lazy=args.command in ("build", "list"))
     try:
         specs = registry.select(args.patterns)
@@ -86,80 +117,47 @@ def _report_import_errors(errors: dict[str, str]) -> None:
         print(f"\nerror: scene module {module} failed to import; its figures were not built:\n{tb}", file=sys.stderr)
 
 
+def _progress_mode(args) -> str:
+    return "plain" if args.no_progress else "auto"
+
+
 def _build(args, specs, import_errors) -> int:
-    from pipeline.render import get_preset
+    from pipeline.executor import build_figures
 
     try:
         preset = get_preset(args.quality)
-        if args.width or args.height or args.spp:
+        if args.width is not None or args.height is not None or args.spp is not None:
             preset = preset.override(width=args.width, height=args.height, spp=args.spp)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    report = _run(preset, specs, import_errors, force=args.force, plain=args.no_progress)
+    try:
+        report = build_figures(specs, preset, force=args.force, progress=_progress_mode(args),
+                               import_errors=import_errors)
+    except OSError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
     if report is None:
         return 130
     return 0 if report.ok else 1
 
 
-def _run(preset, specs, import_errors, force=False, plain=False):
-    """Build `specs` at `preset` with a progress bar and a summary; None when interrupted."""
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-    from pipeline.build.executor import Builder
-
-    console = Console(stderr=True)
-    total = sum(s.steps for s in specs)
-    plain = plain or not console.is_terminal
-    progress = Progress(
-        TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-        console=console, disable=plain,
-    )
-    task = progress.add_task("figures", total=total)
-
-    def on_start(fig_id, step):
-        progress.update(task, description=f"{fig_id} step {step + 1}")
-
-    def on_image(o):
-        progress.advance(task)
-        if plain and o.status != "cached":
-            console.print(f"  {o.status:8s} {o.fig_id} step {o.step + 1}  {o.seconds:6.1f}s")
-        if o.status == "failed" and o.error and not o.error.startswith("skipped"):
-            progress.console.print(f"[red]failed[/red] {o.fig_id} step {o.step + 1}:\n{o.error}")
-
-    t0 = time.perf_counter()
-    try:
-        with progress:
-            builder = Builder(preset, force=force, on_image=on_image, on_start=on_start)
-            report = builder.build(specs)
-    except KeyboardInterrupt:
-        console.print("\ninterrupted: finished images are kept, nothing half-written was left")
-        return None
-    report.import_errors = import_errors
-    _report_import_errors(import_errors)
-    rendered, cached, failed = (report.count(s) for s in ("rendered", "cached", "failed"))
-    console.print(
-        f"{preset.key} [{report.variant}]: {rendered} rendered, {cached} cached, {failed} failed "
-        f"in {time.perf_counter() - t0:.1f}s; manifest {builder.manifest.path}"
-    )
-    if report.failed_figures:
-        console.print(f"[red]failed figures:[/red] {', '.join(report.failed_figures)}")
-    return report
-
-
 def _regress(args, specs, registry) -> int:
-    from pipeline.compare.regress import PRESET, REFERENCES, run_diff, update_references
-    from pipeline.render import get_preset
+    from pipeline.compare.regress import PRESET, run_diff, update_references
+    from pipeline.executor import build_figures
 
-    report = _run(get_preset(PRESET), specs, registry.import_errors, plain=args.no_progress)
+    report = build_figures(specs, get_preset(PRESET), progress=_progress_mode(args),
+                           import_errors=registry.import_errors)
     if report is None:
         return 130
     if args.command == "update-refs":
+        from pipeline.config import paths
+
         accepted, refused = update_references(specs, report)
-        print(f"accepted references for {len(accepted)} figures into {REFERENCES}")
+        print(f"accepted references for {len(accepted)} figures into {paths().references}")
         if refused:
-            print(f"error: refused (render failed): {', '.join(refused)}", file=sys.stderr)
+            print("error: refused (render failed, or the render differs from what its build recorded): "
+                  + ", ".join(refused), file=sys.stderr)
         return 1 if refused or registry.import_errors else 0
     diff = run_diff(specs, registry.figures)
     failed = [r for r in diff.rows if r.failed]
@@ -200,12 +198,57 @@ def _deck(args) -> int:
     return 0
 
 
-def _clean(args) -> int:
-    from pipeline.build.executor import FIGURES
+def _video(args) -> int:
+    from pipeline.config import paths
+    from pipeline.deck.slides import parse_steps
+    from pipeline.deck.video import write_video
+    from pipeline.executor import build_figures, image_paths
 
-    targets = [FIGURES / args.quality] if args.quality else [p for p in FIGURES.iterdir() if p.is_dir()]
-    for t in targets:
-        if t.exists():
-            shutil.rmtree(t)
-            print(f"removed {t}")
+    registry = discover()
+    try:
+        (spec,) = registry.select([args.figure])
+        preset = get_preset(args.quality)
+        steps = parse_steps(args.steps) if args.steps else list(range(1, spec.steps + 1))
+    except (UnknownFigure, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    bad = [k for k in steps if k > spec.steps]
+    if bad:
+        print(f"error: {spec.id} has steps 1..{spec.steps}, not {bad[0]}", file=sys.stderr)
+        return 2
+    report = build_figures([spec], preset, progress="plain")
+    if report is None:
+        return 130
+    if not report.ok:
+        return 1
+    frames = [image_paths(preset.key, spec.id, k - 1)["png"] for k in steps]
+    out = Path(args.output) if args.output else paths().figures / "video" / preset.key / f"{spec.id}.mp4"
+    write_video(frames, out, args.hold, args.fade)
+    print(f"wrote {out}")
+    return 0
+
+
+def _clean(args) -> int:
+    from pipeline.executor import clean_outputs, prune_stale
+    from pipeline.files import NotOwned
+
+    if args.stale:
+        registry = discover()
+        if registry.import_errors:
+            _report_import_errors(registry.import_errors)
+            print("error: not pruning while scene modules fail to import (their outputs would look stale)",
+                  file=sys.stderr)
+            return 1
+        removed = prune_stale(registry.figures)
+        print(f"removed {len(removed)} files of figures that no longer exist")
+        return 0
+    try:
+        removed = clean_outputs(args.quality)
+    except NotOwned as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    for folder in removed:
+        print(f"removed {folder}")
+    if not removed:
+        print("nothing to remove")
     return 0

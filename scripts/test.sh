@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `make test`: setup, unit tests, ci renders, image diffs -- each phase timed.
 set -uo pipefail
-cd "$(dirname "$0")/../.."
+cd "$(dirname "$0")/.."
 PY=.venv/bin/python
 declare -a names secs
 phase() {  # phase NAME COMMAND...

@@ -1,0 +1,43 @@
+"""The figure registry: ids, steps, selection, discovery."""
+
+from __future__ import annotations
+
+import pytest
+
+from pipeline.figures import Registry, UnknownFigure, figure
+from tests.support import small_stage, spec
+
+def test_figure_rejects_bad_ids_and_steps():
+    with pytest.raises(ValueError, match="must look like 'part1/name'"):
+        figure("Part1/Euler", "t")
+    with pytest.raises(ValueError, match="steps must be a positive integer"):
+        figure("part1/x", "t", steps=0)
+    with pytest.raises(TypeError, match="must take the step"):
+        figure("part9/no_step_arg", "t", steps=3)(lambda: None)
+
+
+def test_select_globs_and_close_matches(tmp_path):
+    reg = Registry()
+    for n in ("euler_axis", "frames_2d", "half_angle"):
+        reg.add(spec(tmp_path, n, small_stage))
+    assert [s.id for s in reg.select(["part9/*a*"])] == ["part9/euler_axis", "part9/frames_2d", "part9/half_angle"]
+    with pytest.raises(UnknownFigure, match="did you mean: part9/euler_axis"):
+        reg.select(["part9/euler_axes"])
+
+
+def test_stage_must_be_returned(tmp_path):
+    s = spec(tmp_path, "bad_return", lambda: 42)
+    with pytest.raises(TypeError, match="must return a Stage, got int"):
+        s.stage(0)
+    with pytest.raises(ValueError, match="has steps 0..0"):
+        spec(tmp_path, "one", small_stage).stage(1)
+
+
+def test_discover_finds_the_scene_modules():
+    from pipeline.figures import discover
+
+    reg = discover()
+    assert not reg.import_errors, reg.import_errors
+    assert {"part1/frames_2d", "part1/euler_axis"} <= set(reg.figures)
+
+
