@@ -78,7 +78,7 @@ def revolve(
     sections,
     origin=(0.0, 0.0, 0.0),
     axis=(0.0, 0.0, 1.0),
-    sides: int = 24,
+    *, sides: int = 24,
     material: str | Material = "curve",
     name: str = "revolve",
 ) -> Shape:
@@ -115,7 +115,7 @@ def revolve(
 def arrow(
     start,
     end,
-    radius: float = 0.03,
+    *, radius: float = 0.03,
     head_length: float | None = None,
     head_radius: float | None = None,
     material: str | Material = "axis",
@@ -149,13 +149,13 @@ def arrow(
         ]
     else:  # all head
         sections = [[(0.0, 0.0), (hr, 0.0)], [(hr, 0.0), (0.0, length)]]
-    return revolve(sections, a, b - a, sides, material, name)
+    return revolve(sections, a, b - a, sides=sides, material=material, name=name)
 
 
 def triad(
     frame,
     origin=(0.0, 0.0, 0.0),
-    length: float = 1.0,
+    *, length: float = 1.0,
     radius: float = 0.03,
     materials=("T", "N", "B"),
     style: str | None = None,
@@ -184,7 +184,8 @@ def triad(
     if len(materials) != 3:
         raise ValueError(f"materials must name 3 materials, got {materials!r}")
     o = as_vec3(origin, "origin")
-    return [arrow(o, o + length * f[:, k], radius, material=materials[k], name=f"{name}.{'TNB'[k]}") for k in range(3)]
+    return [arrow(o, o + length * f[:, k], radius=radius, material=materials[k], name=f"{name}.{'TNB'[k]}")
+            for k in range(3)]
 
 
 def _arc_setup(axis, angle, radius, start, center, pitch, tube_radius):
@@ -219,7 +220,7 @@ def _arc_setup(axis, angle, radius, start, center, pitch, tube_radius):
 def arc_midpoint(
     axis,
     angle: float,
-    radius: float = 0.5,
+    *, radius: float = 0.5,
     start=None,
     center=(0.0, 0.0, 0.0),
     pitch: float | None = None,
@@ -240,7 +241,7 @@ def arc_midpoint(
 def angle_arc(
     axis,
     angle: float,
-    radius: float = 0.5,
+    *, radius: float = 0.5,
     start=None,
     center=(0.0, 0.0, 0.0),
     tube_radius: float = 0.015,
@@ -278,7 +279,7 @@ def angle_arc(
     foot = at(angle - sign * head_len / speed)
     h = float(np.linalg.norm(tip - foot))
     cone = revolve(
-        [[(0.0, 0.0), (2.5 * tube_radius, 0.0)], [(2.5 * tube_radius, 0.0), (0.0, h)]], foot, tip - foot, sides
+        [[(0.0, 0.0), (2.5 * tube_radius, 0.0)], [(2.5 * tube_radius, 0.0), (0.0, h)]], foot, tip - foot, sides=sides
     )
     mesh = trimesh.Trimesh(
         np.concatenate([tube.mesh.vertices, cone.mesh.vertices]),
@@ -292,7 +293,7 @@ def angle_arc(
 def marker(
     center,
     radius: float = 0.05,
-    material: str | Material = "marker",
+    *, material: str | Material = "marker",
     subdivisions: int = 2,
     name: str = "marker",
 ) -> Shape:

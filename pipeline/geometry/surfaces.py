@@ -24,18 +24,18 @@ __all__ = ["disc", "great_circle", "shell", "sphere", "sphere_curve", "torus"]
 def sphere(
     center=(0.0, 0.0, 0.0),
     radius: float = 1.0,
-    material: str | Material = "glass",
+    *, material: str | Material = "glass",
     subdivisions: int = 4,
     name: str = "sphere",
 ) -> Shape:
     """An icosphere (2562 vertices at subdivisions=4) with exact radial normals."""
-    return marker(center, radius, material, subdivisions, name=name)
+    return marker(center, radius, material=material, subdivisions=subdivisions, name=name)
 
 
 def shell(
     center=(0.0, 0.0, 0.0),
     radius: float = 1.0,
-    thickness: float = 0.01,
+    *, thickness: float = 0.01,
     material: str | Material = "shell",
     subdivisions: int = 4,
     name: str = "shell",
@@ -47,7 +47,7 @@ def shell(
     thickness = positive(thickness, "thickness")
     if thickness >= radius:
         raise ValueError(f"thickness ({thickness}) must be smaller than radius ({radius})")
-    outer = sphere(center, radius, material, subdivisions)
+    outer = sphere(center, radius, material=material, subdivisions=subdivisions)
     c = as_vec3(center, "center")
     unit = outer.normals
     k = len(unit)
@@ -61,7 +61,7 @@ def disc(
     center=(0.0, 0.0, 0.0),
     normal=(0.0, 0.0, 1.0),
     radius: float = 1.0,
-    thickness: float = 0.01,
+    *, thickness: float = 0.01,
     material: str | Material = "ghost",
     sides: int = 96,
     name: str = "disc",
@@ -71,7 +71,7 @@ def disc(
     radius = positive(radius, "radius")
     h = positive(thickness, "thickness") / 2
     sections = [[(0.0, -h), (radius, -h)], [(radius, -h), (radius, h)], [(radius, h), (0.0, h)]]
-    return revolve(sections, center, normal, sides, material, name)
+    return revolve(sections, center, normal, sides=sides, material=material, name=name)
 
 
 def _circle(normal, radius, center, samples):
@@ -84,7 +84,7 @@ def great_circle(
     normal=(0.0, 0.0, 1.0),
     radius: float = 1.0,
     center=(0.0, 0.0, 0.0),
-    tube_radius: float = 0.01,
+    *, tube_radius: float = 0.01,
     material: str | Material = "curve",
     samples: int = 256,
     sides: int = 16,
@@ -104,7 +104,7 @@ def great_circle(
 def sphere_curve(
     points,
     radius: float = 1.0,
-    lift: float = 1.002,
+    *, lift: float = 1.002,
     tube_radius: float = 0.012,
     closed: bool = False,
     material: str | Material = "curve",
@@ -133,7 +133,7 @@ def sphere_curve(
     if (r < 1e-12).any():
         raise ValueError(f"point {int(np.argmax(r < 1e-12))} is at the sphere's centre: no direction")
     on = as_curve(c + radius * lift * d / r[:, None], closed)
-    return curve_tube(on, tube_radius, closed, material, colours, sides=sides, name=name)
+    return curve_tube(on, tube_radius, closed=closed, material=material, colours=colours, sides=sides, name=name)
 
 
 def torus(
@@ -141,7 +141,7 @@ def torus(
     minor_radius: float = 0.25,
     center=(0.0, 0.0, 0.0),
     normal=(0.0, 0.0, 1.0),
-    material: str | Material = "shell",
+    *, material: str | Material = "shell",
     major_samples: int = 128,
     minor_sides: int = 48,
     name: str = "torus",
@@ -155,12 +155,12 @@ def torus(
     return curve_tube(pts, minor_radius, closed=True, material=material, sides=minor_sides, name=name)
 
 
-def plate(centre, across, up, width, height, thickness=0.015, material="ghost", name="plate") -> Shape:
+def plate(center, across, up, width, height, *, thickness=0.015, material="ghost", name="plate") -> Shape:
     """A thin rectangular plate (a mirror, a plane patch): a box of width × height × thickness
-    centred on `centre`, its width along `across` and its height along `up` (made
+    centred on `center`, its width along `across` and its height along `up` (made
     perpendicular to `across`); the thin direction is across × up.  Flat faces with their own
     vertices and normals (crisp edges), outward winding; watertight after merging vertices."""
-    c = as_vec3(centre, "centre")
+    c = as_vec3(center, "center")
     a = as_unit_vec3(across, "across")
     u = as_vec3(up, "up")
     u = u - (u @ a) * a
@@ -190,7 +190,7 @@ def plate(centre, across, up, width, height, thickness=0.015, material="ghost", 
     return Shape(mesh, material, np.array(norms), None, name)
 
 
-def grid_surface(points, material="curve", colours=None, wrap_u: bool = False, wrap_v: bool = False,
+def grid_surface(points, *, material="curve", colours=None, wrap_u: bool = False, wrap_v: bool = False,
                  name: str = "grid_surface") -> Shape:
     """Triangulate points (nu, nv, 3) on a parameter grid; colours (nu, nv, 3) linear RGB or None.
 

@@ -170,7 +170,7 @@ def frame_tube(
     points,
     frames,
     radius: float = 0.05,
-    sides: int = 24,
+    *, sides: int = 24,
     closed: bool = False,
     caps: bool = True,
     material: str | Material = "curve",
@@ -178,8 +178,9 @@ def frame_tube(
     stripe: str | Material | None = None,
     stripe_radius: float | None = None,
     name: str = "frame_tube",
-) -> Shape | list[Shape]:
-    """A round tube swept along ``points`` (n, 3) using exactly ``frames`` (n, 3, 3).
+) -> list[Shape]:
+    """A round tube swept along ``points`` (n, 3) using exactly ``frames`` (n, 3, 3): ``[tube]``, or
+    ``[tube, stripe]`` with a stripe.
 
     Ring i is the circle of ``radius`` about ``points[i]`` in the plane spanned by
     ``N_i, B_i`` (columns 1 and 2 of ``frames[i]``); ring vertex j sits at angle
@@ -197,7 +198,6 @@ def frame_tube(
     stripe: None, or a material name / Material: also build a thin tube of
         ``stripe_radius`` (default 0.3·radius) along ``points + radius·N`` with
         the same frames, half sunk into the wall, so the framing's twist shows.
-        Then the result is ``[tube, stripe]`` instead of a single Shape.
 
     Vertices: n·sides (+ 2·(sides+1) for caps); faces 2·sides per segment.
     """
@@ -217,9 +217,9 @@ def frame_tube(
     v, f, nrm, sample, _ = _sweep(p, t, n, b, radius * unit, unit, edges, closed, caps, radius * unit, seam_map)
     tube = Shape(_mesh(v, f), material, nrm, None if col is None else col[sample], name)
     if stripe is None:
-        return tube
+        return [tube]
     sr = 0.3 * radius if stripe_radius is None else positive(stripe_radius, "stripe_radius")
-    strip = frame_tube(
+    (strip,) = frame_tube(
         p + radius * n,
         np.stack([t, n, b], axis=2),
         radius=sr,
@@ -235,7 +235,7 @@ def frame_tube(
 def curve_tube(
     points,
     radius: float = 0.05,
-    closed: bool = False,
+    *, closed: bool = False,
     material: str | Material = "curve",
     colours=None,
     sides: int = 24,
@@ -257,7 +257,9 @@ def curve_tube(
         seg = np.linalg.norm(np.diff(p, axis=0, append=p[:1]), axis=1)
         s = np.concatenate([[0.0], np.cumsum(seg)[:-1]])
         frames = twist_frames(frames, -closing_twist(p, frames) * s / seg.sum())
-    return frame_tube(p, frames, radius, sides, closed, caps, material, colours, name=name)
+    (tube,) = frame_tube(p, frames, radius, sides=sides, closed=closed, caps=caps, material=material,
+                         colours=colours, name=name)
+    return tube
 
 
 def _rgb(spec) -> np.ndarray:
@@ -273,7 +275,7 @@ def _rgb(spec) -> np.ndarray:
 def ribbon(
     points,
     frames,
-    axis: int = 1,
+    *, axis: int = 1,
     width: float = 0.2,
     thickness: float = 0.01,
     material: str | Material = "curve",

@@ -28,22 +28,22 @@ def wobbly_frames(points, closed=False):
 
 
 def test_open_tube_is_solid(solid, helix):
-    solid(frame_tube(helix, discrete_parallel_transport(helix)))
+    solid(*frame_tube(helix, discrete_parallel_transport(helix)))
 
 
 def test_open_tube_with_frenet_frames_is_solid(solid, helix):
-    solid(frame_tube(helix, frenet_helix_frames(), radius=0.1, sides=12))
+    solid(*frame_tube(helix, frenet_helix_frames(), radius=0.1, sides=12))
 
 
 def test_closed_tube_with_closing_twist_is_solid(solid, trefoil):
     p, f = trefoil
     assert abs(closing_twist(p, f)) > 0.5  # the seam has real work to do
-    solid(frame_tube(p, f, radius=0.2, closed=True))
+    solid(*frame_tube(p, f, radius=0.2, closed=True))
 
 
 def test_closed_tube_with_wobbly_frames_is_solid(solid, trefoil):
     p, _ = trefoil
-    solid(frame_tube(p, wobbly_frames(p, closed=True), radius=0.15, closed=True, sides=10))
+    solid(*frame_tube(p, wobbly_frames(p, closed=True), radius=0.15, closed=True, sides=10))
 
 
 def test_stripe_is_solid_and_separate(solid, trefoil, helix):
@@ -60,7 +60,7 @@ def test_stripe_is_solid_and_separate(solid, trefoil, helix):
 
 
 def test_uncapped_open_tube_is_an_open_surface(helix):
-    s = frame_tube(helix, discrete_parallel_transport(helix), caps=False)
+    (s,) = frame_tube(helix, discrete_parallel_transport(helix), caps=False)
     assert len(s.mesh.vertices) == len(helix) * 24
     assert not s.mesh.is_watertight
 
@@ -101,7 +101,7 @@ def test_rings_lie_in_span_of_given_normal_and_binormal(trefoil, closed):
     p, _ = trefoil
     f = wobbly_frames(p, closed)
     sides, radius = 12, 0.1
-    s = frame_tube(p, f, radius=radius, sides=sides, closed=closed)
+    (s,) = frame_tube(p, f, radius=radius, sides=sides, closed=closed)
     d = ring_offsets(s, p, sides)
     T, N, B = f[:, :, 0], f[:, :, 1], f[:, :, 2]
     np.testing.assert_allclose(np.einsum("nsk,nk->ns", d, T), 0.0, atol=1e-12)
@@ -130,7 +130,7 @@ def test_closed_seam_uses_best_offset(trefoil):
     """The last ring joins the first one rotated by round(α / step): seam quads barely skewed."""
     p, f = trefoil
     sides, radius = 24, 0.2
-    s = frame_tube(p, f, radius=radius, sides=sides, closed=True)
+    (s,) = frame_tube(p, f, radius=radius, sides=sides, closed=True)
     n = len(p)
     faces = np.asarray(s.mesh.faces)
     v = np.asarray(s.mesh.vertices)
@@ -151,7 +151,7 @@ def test_closed_seam_uses_best_offset(trefoil):
 
 def test_per_sample_colours_become_vertex_colours(helix):
     colours = np.where((helix[:, 2] > 1.0)[:, None], MATERIALS["north"].colour, MATERIALS["south"].colour)
-    s = frame_tube(helix, discrete_parallel_transport(helix), colours=colours, sides=8)
+    (s,) = frame_tube(helix, discrete_parallel_transport(helix), colours=colours, sides=8)
     assert s.colours.shape == (len(s.mesh.vertices), 3)
     np.testing.assert_allclose(s.colours[: len(helix) * 8], np.repeat(colours, 8, axis=0))
     np.testing.assert_allclose(s.colours[-1], colours[-1])  # end-cap centre
@@ -166,7 +166,7 @@ def test_default_vertex_count_is_reasonable(make_helix):
 
 def test_curve_tube_is_frame_tube_with_parallel_transport(helix):
     a = curve_tube(helix, 0.05)
-    b = frame_tube(helix, discrete_parallel_transport(helix), 0.05)
+    (b,) = frame_tube(helix, discrete_parallel_transport(helix), 0.05)
     np.testing.assert_array_equal(a.mesh.vertices, b.mesh.vertices)
     assert isinstance(a, Shape)
 

@@ -97,10 +97,10 @@ def tube_scene(camera: Camera | None = None, floor: bool = True, labels: bool = 
     cols = np.where((np.arange(len(pts)) < len(pts) // 2)[:, None], NORTH, SOUTH)
     objs = [tube(pts, 0.06, "curve", sides=20, colours=cols, name="helix")]
     o = np.array([0.0, 0.0, 0.0])
-    objs += arrow(o, [0.7, 0, 0], 0.025, "T", "T")
-    objs += arrow(o, [0, 0.7, 0], 0.025, "N", "N")
-    objs += arrow(o, [0, 0, 0.7], 0.025, "B", "B")
-    objs.append(sphere([1.1, -0.9, -0.55], 0.3, "glass", subdivisions=4, name="ball"))
+    objs += arrow(o, [0.7, 0, 0], radius=0.025, material="T", name="T")
+    objs += arrow(o, [0, 0.7, 0], radius=0.025, material="N", name="N")
+    objs += arrow(o, [0, 0, 0.7], radius=0.025, material="B", name="B")
+    objs.append(sphere([1.1, -0.9, -0.55], 0.3, material="glass", subdivisions=4, name="ball"))
     labs = []
     if labels:
         labs = [Label(r"$\hat{\mathbf{T}}$", at=(0.82, 0, 0.05)), Label(r"$\hat{\mathbf{N}}$", at=(0, 0.82, 0.05)),
@@ -110,7 +110,7 @@ def tube_scene(camera: Camera | None = None, floor: bool = True, labels: bool = 
 
 
 def shell_scene() -> Stage:
-    objs = [sphere([0, 0, 0], 1.0, "shell", subdivisions=4, name="shell")]
-    objs += arrow([0, 0, 0], [0.9, 0.3, 0.4], 0.03, "axis", "n")
-    objs.append(sphere([0.4, 0.2, 0.3], 0.06, Material("plastic", (0.8, 0.1, 0.1)), name="dot"))
+    objs = [sphere([0, 0, 0], 1.0, material="shell", subdivisions=4, name="shell")]
+    objs += arrow([0, 0, 0], [0.9, 0.3, 0.4], radius=0.03, material="axis", name="n")
+    objs.append(sphere([0.4, 0.2, 0.3], 0.06, material=Material("plastic", (0.8, 0.1, 0.1)), name="dot"))
     return Stage(objects=objs, camera=Camera.looking_at(azimuth=-50, elevation=20))

@@ -78,7 +78,7 @@ def _marker_centroid(pr, stage, preset):
 )
 def test_marker_centroid_matches_camera_project(pr, centre, cam, size):
     """Pins Camera.project (used for labels) to Mitsuba's perspective sensor: measured < 0.1 px."""
-    marker = sphere(centre, 0.035, "marker", subdivisions=3)
+    marker = sphere(centre, 0.035, material="marker", subdivisions=3)
     stage = Stage(objects=[marker], camera=cam, floor=False)
     preset = pr.get_preset("ci").override(width=size[0], height=size[1], spp=16)
     (u, v), placed = _marker_centroid(pr, stage, preset)
