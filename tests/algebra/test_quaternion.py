@@ -599,6 +599,91 @@ def test_from_matrix_accepts_nearly_orthonormal_within_atol():
         Q.from_matrix(M, atol=1e-10)
 
 
+def perturbed_rotations(rng, n, noise):
+    """Rotation matrices (a quarter of them within 1e-3 of a half turn) plus Gaussian noise."""
+    q = random_unit(rng, n)
+    q[: n // 4, 0] *= 1e-3 * rng.uniform(size=n // 4)  # q0 small: angles near pi
+    q = Q.normalize(q)
+    R = Q.to_matrix(q)
+    return q, R, R + noise * rng.normal(size=(n, 3, 3))
+
+
+@pytest.mark.parametrize("noise", [1e-12, 1e-8, 1e-5, 1e-3, 3e-2, 0.2])
+def test_from_matrix_orthonormalize_is_the_nearest_rotation(noise):
+    rng = np.random.default_rng(int(-np.log10(noise) * 10))
+    q, R, M = perturbed_rotations(rng, 4000, noise)
+    keep = np.linalg.det(M) > 0.1  # orthonormalizing is for perturbed rotations, not reflections
+    M = M[keep]
+    got = Q.from_matrix(M, orthonormalize=True)
+    # scipy orthonormalizes non-orthonormal input too (SVD, orthogonal Procrustes), except where
+    # M M^T is within 1e-12 of I: there it takes M as it is, which is only O(noise) close
+    scipy_slack = 10 * noise if noise < 1e-10 else 0.0
+    assert dev_up_to_sign(got, from_scipy(Rotation.from_matrix(M))).max() < 1e-13 + scipy_slack
+    assert np.all(got[:, 0] >= 0)
+    np.testing.assert_allclose(Q.norm(got), 1.0, atol=1e-15)
+    # independent of scipy: R* is the nearest rotation iff M = R* P with P = R*^T M symmetric
+    # positive definite (the polar decomposition), and no rotation is closer than the one we
+    # perturbed.  (LAPACK's own U Vt leaves an asymmetry of ~1.1e-14 here.)
+    Rs = Q.to_matrix(got)
+    P = np.swapaxes(Rs, 1, 2) @ M
+    assert np.abs(P - np.swapaxes(P, 1, 2)).max() < 3e-14
+    assert np.all(np.linalg.eigvalsh(P)[:, 0] > 0)
+    d_best = np.linalg.norm(Rs - M, axis=(1, 2))
+    d_true = np.linalg.norm(R[keep] - M, axis=(1, 2))
+    assert np.all(d_best <= d_true + 1e-15)
+    if noise >= 1e-5:  # the validating path's normalized Shepperd column is only O(noise) close
+        plain = Q.from_matrix(M, atol=10.0)
+        assert dev_up_to_sign(plain, got).max() > 10 * noise**2
+
+
+@PROPS
+@given(unit_quats, arrays(np.float64, (3, 3), elements=st.floats(-1, 1)),
+       st.floats(min_value=1e-12, max_value=1e-2))
+def test_prop_from_matrix_orthonormalize_noise(q, e, scale):
+    # a rotation plus noise E maps back within O(|E|) of its quaternion: to first order the
+    # nearest rotation turns by |skew(R^T E)|_F / sqrt(2) <= |E|_F / sqrt(2), q by half that
+    E = scale * e
+    back = Q.from_matrix(Q.to_matrix(q) + E, orthonormalize=True)
+    size = np.linalg.norm(E)
+    assert dev_up_to_sign(back, q).max() <= 0.5 * size + 1e-15
+    assert back[0] >= 0 and abs(Q.norm(back) - 1) < 1e-15
+    # exact rotations come back as the validating path gives them
+    exact = Q.from_matrix(Q.to_matrix(q), orthonormalize=True)
+    assert dev_up_to_sign(exact, Q.from_matrix(Q.to_matrix(q))).max() < 1e-15
+
+
+def test_from_matrix_orthonormalize_is_keyword_only_and_default_still_validates():
+    rng = np.random.default_rng(47)
+    _, _, M = perturbed_rotations(rng, 20, 1e-3)
+    with pytest.raises(ValueError, match="flat index 0 is not orthonormal"):
+        Q.from_matrix(M)
+    with pytest.raises(ValueError, match="not orthonormal"):
+        Q.from_matrix(M, orthonormalize=False)
+    with pytest.raises(TypeError):
+        Q.from_matrix(M, 1e-6, True)
+    assert Q.from_matrix(M, orthonormalize=True).shape == (20, 4)
+    assert Q.from_matrix(M.reshape(4, 5, 3, 3), orthonormalize=True).shape == (4, 5, 4)
+    assert Q.from_matrix(np.zeros((0, 3, 3)), orthonormalize=True).shape == (0, 4)
+    np.testing.assert_array_equal(Q.from_matrix(M.reshape(4, 5, 3, 3), orthonormalize=True).reshape(20, 4),
+                                  Q.from_matrix(M, orthonormalize=True))
+
+
+def test_errors_from_matrix_orthonormalize():
+    M = np.broadcast_to(np.eye(3), (6, 3, 3)).copy()
+    M[4] = np.diag([1.0, 1.0, -1.0])
+    with pytest.raises(ValueError, match=r"flat index 4 has determinant -1 <= 0 \(a reflection"):
+        Q.from_matrix(M, orthonormalize=True)
+    M[4] = np.diag([1.0, 1.0, 0.0])  # singular: no nearest rotation to speak of
+    with pytest.raises(ValueError, match=r"flat index 4 has determinant 0 <= 0"):
+        Q.from_matrix(M, orthonormalize=True)
+    M[4] = np.eye(3)
+    M[5, 2, 1] = np.nan
+    with pytest.raises(ValueError, match="flat index 5 has non-finite entries"):
+        Q.from_matrix(M, orthonormalize=True)
+    with pytest.raises(ValueError, match=r"shape \(\.\.\., 3, 3\)"):
+        Q.from_matrix(np.eye(4), orthonormalize=True)
+
+
 # ----------------------------------------------------------------------------------------------
 # malformed input
 
