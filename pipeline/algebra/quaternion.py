@@ -1,6 +1,6 @@
 """Quaternions as numpy arrays, following Part I of Hanson's "Visualizing Quaternions".
 
-Conventions (pinned project-wide, see DESIGN.md section 3):
+Conventions (pinned project-wide, see docs/design.md §3):
 
 * A quaternion is an array of shape ``(..., 4)``, **scalar first**:
   ``q = (q0, q1, q2, q3) = q0 + i q1 + j q2 + k q3``.  (scipy's ``Rotation`` is scalar *last*.)
@@ -48,9 +48,9 @@ __all__ = [
 #: the CPU cache, which makes large stacks 2-3x faster than whole-array numpy expressions.
 _BLOCK = 4096
 
-#: Below this angle (radians) between the end points, :func:`slerp` uses normalized lerp.
-#: The two differ by O(angle**3) (here < 1e-18), far below double precision.
-_SLERP_NLERP_ANGLE = 1e-6
+#: Below this angle W (radians) between the end points, :func:`slerp` does not use
+#: ``sin(t W) / sin W`` (0/0 at ``W = 0``) but turns ``p`` by ``t W`` about the axis of ``p̄ q``.
+_SLERP_SMALL_ANGLE = 1e-6
 
 #: Below this |v| (radians), :func:`exp` uses the Taylor series of sin|v|/|v|.
 #: The first omitted term, |v|**6/5040, is < 2e-28 there.
@@ -96,6 +96,11 @@ def _blocks(n: int):
         yield slice(start, min(start + _BLOCK, n))
 
 
+def _non_finite_error(what: str, bad: np.ndarray) -> ValueError:
+    """The error for a NaN or infinite component at the first True entry of ``bad``."""
+    return ValueError(f"{what} at index {_first_index(bad)} has a NaN or infinite component")
+
+
 def _check_nonzero(nrm: np.ndarray, what: str = "quaternion") -> None:
     """Raise if any norm in ``nrm`` is zero, or not finite (a NaN or infinite component)."""
     zero = nrm == 0.0
@@ -103,7 +108,22 @@ def _check_nonzero(nrm: np.ndarray, what: str = "quaternion") -> None:
         raise ValueError(f"zero {what} at index {_first_index(zero)} (its norm is 0)")
     bad = ~np.isfinite(nrm)
     if np.any(bad):
-        raise ValueError(f"{what} at index {_first_index(bad)} has a NaN or infinite component")
+        raise _non_finite_error(what, bad)
+
+
+def _check_finite(a: np.ndarray, name: str, vector: bool = True) -> None:
+    """Raise ValueError naming ``name`` and the first index where ``a`` holds a NaN or infinity.
+
+    With ``vector`` the last axis holds the components and the index is over the leading axes
+    (as :func:`normalize` reports it); otherwise ``a`` is a stack of scalars.  One
+    ``np.isfinite`` pass when all is well; the index is searched for only on failure.
+    """
+    fin = np.isfinite(a)
+    if fin.all():
+        return
+    if vector:
+        raise _non_finite_error(name, ~fin.all(axis=-1))
+    raise ValueError(f"{name} at index {_first_index(~fin)} is NaN or infinite")
 
 
 def _norm4(q: np.ndarray) -> np.ndarray:
@@ -207,13 +227,35 @@ def inverse(q) -> np.ndarray:
 
 
 def from_axis_angle(axis, angle) -> np.ndarray:
-    """``q = (cos(angle/2), n sin(angle/2))`` with ``n = axis/|axis|``.
+    """Quaternion of the rotation by ``angle`` about ``axis``: ``(cos(angle/2), n sin(angle/2))``.
 
-    ``axis`` has shape ``(..., 3)`` (any nonzero length), ``angle`` (radians, any real) shape
-    ``(...)``; they broadcast.  Raises ValueError for a zero axis.
+    Parameters
+    ----------
+    axis : array_like, shape (..., 3)
+        Rotation axis, any nonzero finite length (``n = axis / |axis|``).
+    angle : array_like, shape (...)
+        Angle in radians, any finite real (right-handed about ``n``); broadcasts with ``axis``.
+
+    Returns
+    -------
+    q : ndarray, shape (..., 4)
+        Unit quaternions, scalar first.
+
+    Raises
+    ------
+    ValueError
+        For a zero axis, or a NaN or infinite component of ``axis`` or value of ``angle``
+        (the message names the argument and the first bad index).
+
+    Examples
+    --------
+    >>> from_axis_angle([0.0, 0.0, 2.0], np.pi / 2).round(6)
+    array([0.707107, 0.      , 0.      , 0.707107])
     """
     axis = _as_float(axis, 3, "axis")
     angle = np.asarray(angle, dtype=np.float64)
+    _check_finite(axis, "axis")
+    _check_finite(angle, "angle", vector=False)
     zero = np.all(axis == 0.0, axis=-1)
     if np.any(zero):
         raise ValueError(f"zero axis at index {_first_index(zero)}: the rotation axis needs a direction")
@@ -491,14 +533,11 @@ def rotate(q, v) -> np.ndarray:
 # exp / log / power / rotation vectors
 
 
-def exp(v) -> np.ndarray:
-    """Exponential of the pure quaternion ``(0, v)``: ``(cos|v|, v/|v| sin|v|)``, shape ``(..., 4)``.
-
-    ``v`` has shape ``(..., 3)``.  Exact and smooth at and near ``v = 0`` (Taylor series of
-    ``sin|v|/|v|`` below ``|v| = 1e-3``).  ``exp(theta/2 n)`` is the rotation by ``theta`` about ``n``.
-    """
-    v = _as_float(v, 3, "v")
-    th = _norm3(v)
+def _exp(v: np.ndarray, name: str) -> np.ndarray:
+    """:func:`exp` of a float array ``v`` (..., 3); a non-finite ``v`` raises, naming ``name``."""
+    th = _norm3(v)  # NaN or inf exactly where a component is (or |v| overflows)
+    if not np.isfinite(th).all():
+        _check_finite(v, name)
     small = th < _EXP_TAYLOR
     th2 = th * th
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -507,6 +546,35 @@ def exp(v) -> np.ndarray:
     out[..., 0] = np.cos(th)
     out[..., 1:] = v * sinc[..., None]
     return out
+
+
+def exp(v) -> np.ndarray:
+    """Exponential of the pure quaternion ``(0, v)``: ``(cos|v|, v/|v| sin|v|)``.
+
+    Exact and smooth at and near ``v = 0`` (Taylor series of ``sin|v|/|v|`` below
+    ``|v| = 1e-3``).  ``exp(theta/2 n)`` is the rotation by ``theta`` about ``n``.
+
+    Parameters
+    ----------
+    v : array_like, shape (..., 3)
+        Vector part of the pure quaternion; finite.
+
+    Returns
+    -------
+    q : ndarray, shape (..., 4)
+        Unit quaternions, scalar first.
+
+    Raises
+    ------
+    ValueError
+        If ``v`` has a NaN or infinite component (the message names ``v`` and the index).
+
+    Examples
+    --------
+    >>> exp([0.0, 0.0, np.pi / 4]).round(6)
+    array([0.707107, 0.      , 0.      , 0.707107])
+    """
+    return _exp(_as_float(v, 3, "v"), "v")
 
 
 def log(q) -> np.ndarray:
@@ -538,14 +606,37 @@ def power(q, t) -> np.ndarray:
     ``q = (cos(theta/2), n sin(theta/2))``, ``theta in [0, 2 pi]`` (see :func:`to_axis_angle`),
     ``q**t`` is the rotation by ``t theta`` about ``n``: the sign of ``q`` matters (for ``q0 < 0``
     it is the long way round; use ``q`` with ``q0 >= 0`` for scipy's ``Rotation.__pow__``).
+    A NaN or infinite ``t`` raises ValueError (naming ``t`` and the index), as a bad ``q`` does.
     """
     t = np.asarray(t, dtype=np.float64)
-    return exp(t[..., None] * log(q))
+    _check_finite(t, "t", vector=False)
+    return _exp(t[..., None] * log(q), "t * log(q)")
 
 
 def from_rotvec(rotvec) -> np.ndarray:
-    """Quaternion of the rotation vector ``theta n`` (shape ``(..., 3)``): ``exp(rotvec / 2)``."""
-    return exp(0.5 * _as_float(rotvec, 3, "rotvec"))
+    """Quaternion of the rotation vector ``theta n``: ``exp(rotvec / 2)``.
+
+    Parameters
+    ----------
+    rotvec : array_like, shape (..., 3)
+        Rotation vectors (axis times angle in radians, any finite length).
+
+    Returns
+    -------
+    q : ndarray, shape (..., 4)
+        Unit quaternions, scalar first.
+
+    Raises
+    ------
+    ValueError
+        If ``rotvec`` has a NaN or infinite component (the message names ``rotvec`` and the index).
+
+    Examples
+    --------
+    >>> from_rotvec([np.pi, 0.0, 0.0]).round(6)
+    array([0., 1., 0., 0.])
+    """
+    return _exp(0.5 * _as_float(rotvec, 3, "rotvec"), "rotvec")
 
 
 def as_rotvec(q) -> np.ndarray:
@@ -562,7 +653,43 @@ def as_rotvec(q) -> np.ndarray:
 # interpolation and sign continuity
 
 
-def _slerp_kernel(p, q, t, out):
+#: Signs that turn q into its conjugate q̄ by one multiplication.
+_CONJ = np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def _slerp_redo(p, q, t, small, out) -> None:
+    """Rewrite the rows of ``out`` where ``ca p + cb q`` loses digits, as ``p exp(t W n)``.
+
+    Those rows are ``W`` below 1e-6 (``sin(t W)/sin W`` is 0/0 at ``W = 0``) and ``t`` outside
+    [0, 1] (``ca``, ``cb`` have opposite signs and grow like ``1/sin W``: their sum cancels, and
+    it magnifies the rounding of ``|q|`` by ``|t|``).  There the relative rotation
+    ``p̄ q = |p|² + p̄ (q - p) = |p||q| (cos W, n sin W)`` is formed from the difference, which is
+    exact for nearby ``p``, ``q`` (Sterbenz), so ``W`` and ``n`` are accurate to rounding however
+    small ``W`` is; then ``p`` is turned by ``t W`` exactly.  ``q`` is already flipped.
+    """
+    i = np.flatnonzero(small | (t < 0.0) | (t > 1.0))
+    ti, pi, qi = np.take(t, i), np.take(p, i, axis=0), np.take(q, i, axis=0)
+    r = np.empty_like(pi)
+    _multiply_kernel(pi * _CONJ, qi - pi, r)
+    v = r[:, 1:]
+    s = _norm3(v)
+    w = np.arctan2(s, np.einsum("ij,ij->i", pi, pi) + r[:, 0])
+    e = np.empty_like(pi)
+    e[:, 0] = np.cos(ti * w)
+    f = np.zeros_like(s)
+    np.divide(np.sin(ti * w), s, out=f, where=s > 0.0)  # n sin(t W) = v sin(t W) / |v|
+    np.multiply(v, f[:, None], out=e[:, 1:])
+    _multiply_kernel(pi, e, r)  # exact p at t = 0 (e = 1)
+    out[i] = np.where((ti == 1.0)[:, None], qi, r)  # and exact q at t = 1, as the formula is
+
+
+def _slerp_kernel(p, q, t, out, extrapolate: bool) -> bool:
+    """Slerp of one block into ``out``; returns False if ``p`` or ``q`` may hold a NaN or inf.
+
+    The test is the sum of ``d = p.q``: a NaN or infinity anywhere in a row of ``p`` or ``q``
+    makes it non-finite (so would an overflow of huge finite input).  ``extrapolate``: some ``t``
+    of the whole call lies outside [0, 1].
+    """
     p0, p1, p2, p3 = p.T
     q0, q1, q2, q3 = q.T
     d = p0 * q0 + p1 * q1 + p2 * q2 + p3 * q3
@@ -576,27 +703,19 @@ def _slerp_kernel(p, q, t, out):
     dm = (q0 - p0) ** 2 + (q1 - p1) ** 2 + (q2 - p2) ** 2 + (q3 - p3) ** 2
     dp = (q0 + p0) ** 2 + (q1 + p1) ** 2 + (q2 + p2) ** 2 + (q3 + p3) ** 2
     om = 2.0 * np.arctan2(np.sqrt(dm), np.sqrt(dp))
-    small = om < _SLERP_NLERP_ANGLE
-    one_minus_t = 1.0 - t
-    if np.any(small):
-        so = np.sin(np.where(small, 1.0, om))
-        ca = np.where(small, one_minus_t, np.sin(one_minus_t * om) / so)
-        cb = np.where(small, t, np.sin(t * om) / so)
-    else:
-        so = np.sin(om)
-        ca = np.sin(one_minus_t * om) / so
-        cb = np.sin(t * om) / so
+    small = om < _SLERP_SMALL_ANGLE
+    any_small = bool(np.any(small))
+    so = np.sin(np.where(small, 1.0, om)) if any_small else np.sin(om)
+    ca = np.sin((1.0 - t) * om) / so
+    cb = np.sin(t * om) / so
     o = out.T
     np.add(ca * p0, cb * q0, out=o[0])
     np.add(ca * p1, cb * q1, out=o[1])
     np.add(ca * p2, cb * q2, out=o[2])
     np.add(ca * p3, cb * q3, out=o[3])
-    if np.any(small):
-        # normalized lerp; the end points t = 0, 1 stay exact (no division there)
-        fix = small & (t != 0.0) & (t != 1.0)
-        if np.any(fix):
-            r = out[fix]
-            out[fix] = r / np.sqrt(np.einsum("ij,ij->i", r, r))[:, None]
+    if any_small or extrapolate:
+        _slerp_redo(p, np.stack((q0, q1, q2, q3), axis=-1), t, small, out)
+    return bool(np.isfinite(d.sum()))
 
 
 def slerp(p, q, t) -> np.ndarray:
@@ -604,18 +723,55 @@ def slerp(p, q, t) -> np.ndarray:
 
     ``slerp = [sin((1-t) W) p + sin(t W) q] / sin W`` with ``cos W = p.q``, after flipping ``q``
     to ``-q`` where ``p.q < 0`` (so the arc is at most 90° on S³, i.e. a rotation of at most 180°).
-    Constant angular speed ``W``; exact at ``t = 0`` (returns ``p``) and ``t = 1`` (returns the
-    flipped ``q``); below an angle of 1e-6 it uses normalized linear interpolation.
-    ``p``, ``q`` (``(..., 4)``) and ``t`` (``(...)``, any real; values outside [0, 1] extrapolate
-    along the great circle) broadcast against each other.  Inputs are not normalized.
+    Constant angular speed ``W``: ``slerp(p, q, t)`` is ``p`` turned by ``t W`` along the great
+    circle, for every real ``t`` and every ``W``, ``W = 0`` (gives ``p``) and ``W`` far below
+    1e-6 included.  Where the formula cancels (``t`` outside [0, 1], or ``W < 1e-6``) it is
+    evaluated as ``p exp(t W n)`` with ``p̄ q = |p||q| (cos W, n sin W)`` formed from ``q - p``:
+    the angle from ``p`` is then ``t W`` to a few ulps for any ``t`` and ``W``.  Elsewhere the
+    formula is used as written.
+    Exact at ``t = 0`` (returns ``p``) and ``t = 1`` (returns the flipped ``q``).
+
+    Parameters
+    ----------
+    p, q : array_like, shape (..., 4)
+        Unit quaternions (not normalized here), scalar first; finite.
+    t : array_like, shape (...)
+        Interpolation parameter, any finite real: values outside [0, 1] extrapolate along the
+        great circle.  ``p``, ``q`` and ``t`` broadcast against each other.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        The interpolated quaternions.
+
+    Raises
+    ------
+    ValueError
+        If ``p``, ``q`` or ``t`` holds a NaN or infinity (the message names the argument and
+        the first bad index).
+
+    Examples
+    --------
+    >>> z = [0.0, 0.0, 1.0]
+    >>> a, b = from_axis_angle(z, 0.0), from_axis_angle(z, 2e-9)  # W = 1e-9 on S³
+    >>> round(float(to_axis_angle(slerp(a, b, 1e8))[1]), 14)  # rotated by t * 2 W
+    0.2
     """
     p = _as_float(p, 4, "p")
     q = _as_float(q, 4, "q")
     t = np.asarray(t, dtype=np.float64)
     lead, (pf, qf, tf) = _broadcast_flat([p, q, t], [1, 1, 0])
     out = np.empty((pf.shape[0], 4))
+    lo, hi = (t.min(), t.max()) if t.size else (0.0, 1.0)  # NaN if any t is NaN
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        _check_finite(t, "t", vector=False)
+    extrapolate = bool(lo < 0.0 or hi > 1.0)
+    checked = False
     for s in _blocks(out.shape[0]):
-        _slerp_kernel(pf[s], qf[s], tf[s], out[s])
+        if not _slerp_kernel(pf[s], qf[s], tf[s], out[s], extrapolate) and not checked:
+            _check_finite(p, "p")
+            _check_finite(q, "q")
+            checked = True  # all finite: an overflow of huge input, computed as before
     return out.reshape(lead + (4,))
 
 

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+from fractions import Fraction
+
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
@@ -69,6 +72,16 @@ def dev_up_to_sign(a, b):
 def s3_angle(a, b):
     """Angle between unit 4-vectors, accurate for small and large angles."""
     return 2 * np.arctan2(np.linalg.norm(a - b, axis=-1), np.linalg.norm(a + b, axis=-1))
+
+
+def plane_angle(a, b, k):
+    """Signed angle from (a0, ak) to (b0, bk): cross and dot in exact rational arithmetic.
+
+    For quaternions in the plane spanned by 1 and the k-th unit (rotations about one coordinate
+    axis) this is half the rotation angle from a to b, to one rounding, however small it is.
+    """
+    a0, ak, b0, bk = (Fraction(float(x)) for x in (a[0], a[k], b[0], b[k]))
+    return math.atan2(float(a0 * bk - ak * b0), float(a0 * b0 + ak * bk))
 
 
 def random_unit(rng, n):
@@ -508,7 +521,7 @@ def test_prop_slerp_short_way(p, q, t):
 @PROPS
 @given(unit_quats, st.floats(min_value=1e-14, max_value=1e-5), params)
 def test_prop_slerp_nearly_equal_ends(p, eps, t):
-    # p and q within a tiny angle: still unit, on the arc, no NaN (nlerp fallback below 1e-6)
+    # p and q within a tiny angle: still unit, on the arc, no NaN (no 0/0 below 1e-6)
     rng = np.random.default_rng(int(eps * 1e18) % 2**32)
     d = rng.normal(size=4)
     d -= np.dot(d, p) * p
@@ -519,6 +532,90 @@ def test_prop_slerp_nearly_equal_ends(p, eps, t):
     assert abs(Q.norm(s) - 1) < 1e-15
     expect = np.cos(t * eps) * p + np.sin(t * eps) * d
     assert np.abs(s - expect).max() < 1e-15
+
+
+# ----------------------------------------------------------------------------------------------
+# slerp: tiny angles and extrapolation far outside [0, 1]
+
+SLERP_OMEGAS = (1e-300, 1e-15, 1e-12, 1e-9, 1e-7, 9.99e-7, 1e-6, 1.0001e-6, 3e-6, 1e-4, 0.3)
+SLERP_TS = (-3e5, -1e3, -2.5, -0.5, 0.3, 0.999, 1.7, 10.0, 1e3, 1e5, 1e6, 3e8, 1e15)
+
+
+@pytest.mark.parametrize("k", [1, 2, 3])
+def test_slerp_turns_by_t_omega_about_one_axis(k):
+    # a, b rotations about coordinate axis k, Omega apart: slerp(a, b, t) is a turned by t Omega,
+    # for tiny Omega and for t far outside [0, 1] (below 1e-6 the old nlerp fallback gave
+    # 0.0999 for 0.1 at t = 1e5).  Omega is measured on the given floats a, b and the result
+    # angle on the output, both exactly (rational cross and dot), so the bound is rounding only.
+    rng = np.random.default_rng(40 + k)
+    axis = np.eye(3)[k - 1]
+    checked = 0
+    for alpha in rng.uniform(-6, 6, 4):
+        for w in SLERP_OMEGAS:
+            a = Q.from_axis_angle(axis, alpha)
+            b = Q.from_axis_angle(axis, alpha + 2 * w)
+            omega = 2 * plane_angle(a, b, k)  # rotation angle from a to b (S³ angle 2 w)
+            ts = np.array([t for t in SLERP_TS if abs(t * omega) <= 6.0])
+            got = Q.slerp(a, b, ts)
+            for t, s in zip(ts, got, strict=True):
+                turned = 2 * plane_angle(a, s, k)
+                err = abs(turned - t * omega)
+                assert err <= 4 * 2.2e-16 * (1 + abs(t * omega)), (alpha, w, t, turned, t * omega)
+                checked += 1
+            # and the whole quaternion is the closed form: a rotation by alpha + t Omega
+            np.testing.assert_allclose(got, Q.from_axis_angle(axis, alpha + ts * omega), rtol=0,
+                                       atol=8e-16 * (1 + np.abs(ts * omega)).max())
+    assert checked > 300
+
+
+def test_slerp_issue_example_and_equal_ends():
+    z = np.array([0.0, 0.0, 1.0])
+    a, b = Q.identity(), Q.from_axis_angle(z, 1.8e-6)  # S³ angle 9e-7 (rotation 1.8e-6)
+    s3 = Q.to_axis_angle(Q.slerp(a, b, 1e5))[1] / 2
+    assert abs(s3 - 0.09) < 1e-15  # the old nlerp fallback: 0.08976
+    # W = 0 exactly: every t gives p itself, bit for bit
+    rng = np.random.default_rng(44)
+    p = random_unit(rng, 50)
+    for t in (-1e300, -1e8, -3.0, 0.25, 2.0, 1e5, 1e300):
+        assert np.array_equal(Q.slerp(p, p, t), p), t
+        assert np.array_equal(Q.slerp(p, -p, t), p), t  # -p is p, the short way
+
+
+def test_slerp_extrapolates_generic_pairs_along_the_great_circle():
+    # generic p and direction: q = p exp(w n); slerp(p, q, t) = p exp(t w n).  q is rounded, and
+    # extrapolation magnifies that rounding |t|-fold (eps/w in the direction of q - p, times t w),
+    # hence the |t|-proportional bound; the old code was off by up to 0.5 here
+    rng = np.random.default_rng(45)
+    n = 400
+    p = random_unit(rng, n)
+    axis = random_axes(rng, n)
+    w = 10.0 ** rng.uniform(-13, -1, n)
+    t = np.where(rng.uniform(size=n) < 0.5, -1, 1) * rng.uniform(0.01, 3.0, n) / w
+    q = Q.multiply(p, Q.exp(w[:, None] * axis))
+    expect = Q.multiply(p, Q.exp((t * w)[:, None] * axis))
+    got = Q.slerp(p, q, t)
+    err = np.abs(got - expect).max(axis=1)
+    assert np.all(err <= 8 * 2.2e-16 * (1 + np.abs(t))), err.max()
+    np.testing.assert_allclose(Q.norm(got), 1.0, atol=1e-15)
+
+
+def test_slerp_tiny_angles_match_scipy_within_unit_interval():
+    rng = np.random.default_rng(46)
+    n = 2000
+    p = random_unit(rng, n)
+    w = 10.0 ** rng.uniform(-15, -5, n)
+    q = Q.multiply(p, Q.exp(w[:, None] * random_axes(rng, n)))
+    t = rng.uniform(0, 1, n)
+    t[:10], t[10:20] = 0.0, 1.0
+    rp, rq = to_scipy(p), to_scipy(q)
+    ref = rp * Rotation.from_rotvec((rp.inv() * rq).as_rotvec() * t[:, None])
+    assert dev_up_to_sign(Q.slerp(p, q, t), from_scipy(ref)).max() < 1e-15
+    # scipy's Slerp class on one key sequence of tiny steps
+    keys = Q.multiply(p[0], Q.exp(np.cumsum(w[:40])[:, None] * random_axes(rng, 1)))
+    tt = np.linspace(0, 39, 500)
+    seg = np.minimum(tt.astype(int), 38)
+    mine = Q.slerp(keys[seg], keys[seg + 1], tt - seg)
+    assert dev_up_to_sign(mine, from_scipy(Slerp(np.arange(40.0), to_scipy(keys))(tt))).max() < 1e-15
 
 
 @PROPS
@@ -766,6 +863,59 @@ def test_errors_wrong_last_axis():
         Q.exp(np.ones(4))
     with pytest.raises(ValueError, match=three):
         Q.from_rotvec(np.ones(2))
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_errors_non_finite_arguments_name_argument_and_index(bad):
+    axes_ = np.tile([0.0, 0.6, 0.8], (5, 1))
+    angles_ = np.linspace(0, 1, 5)
+    a = axes_.copy()
+    a[2, 1] = bad
+    with pytest.raises(ValueError, match=r"axis at index \(2,\) has a NaN or infinite component"):
+        Q.from_axis_angle(a, angles_)  # was a half-NaN quaternion
+    with pytest.raises(ValueError, match=r"axis at index \(\) has a NaN or infinite component"):
+        Q.from_axis_angle(a[2], 1.0)
+    g = angles_.copy()
+    g[3] = bad
+    with pytest.raises(ValueError, match=r"angle at index \(3,\) is NaN or infinite"):
+        Q.from_axis_angle(axes_, g)
+    with pytest.raises(ValueError, match=r"angle at index \(3,\) is NaN or infinite"):
+        Q.from_axis_angle(axes_[0], g)  # broadcast: the index is the argument's own
+    v = 0.3 * axes_.reshape(5, 1, 3).copy()
+    v[4, 0, 2] = bad
+    with pytest.raises(ValueError, match=r"v at index \(4, 0\) has a NaN or infinite component"):
+        Q.exp(v)
+    with pytest.raises(ValueError, match=r"rotvec at index \(4, 0\) has a NaN or infinite component"):
+        Q.from_rotvec(v)
+    p = Q.from_axis_angle(axes_, angles_)
+    q = Q.from_axis_angle(axes_, angles_ + 0.5)
+    t = np.linspace(0, 1, 5)
+    for name, args in (("p", (p, q, t)), ("q", (p, q, t)), ("t", (p, q, t))):
+        args = [x.copy() for x in args]
+        i = "pqt".index(name)
+        if name == "t":
+            args[i][1] = bad
+        else:
+            args[i][1, 3] = bad
+        kind = "is NaN or infinite" if name == "t" else "has a NaN or infinite component"
+        with pytest.raises(ValueError, match=rf"{name} at index \(1,\) {kind}"):
+            Q.slerp(*args)
+    with pytest.raises(ValueError, match=r"p at index \(\) has a NaN or infinite component"):
+        Q.slerp(np.array([bad, 0, 0, 1.0]), q, 0.5)
+    with pytest.raises(ValueError, match=r"t at index \(\) is NaN or infinite"):
+        Q.slerp(p, q, bad)
+    with pytest.raises(ValueError, match=r"t at index \(2,\) is NaN or infinite"):
+        Q.power(p[0], np.array([0.0, 1.0, bad]))
+
+
+def test_errors_non_finite_in_a_later_block_of_a_large_slerp():
+    rng = np.random.default_rng(48)
+    p, q = random_unit(rng, 10_000), random_unit(rng, 10_000)
+    q[9321, 0] = np.nan
+    with pytest.raises(ValueError, match=r"q at index \(9321,\) has a NaN or infinite component"):
+        Q.slerp(p, q, 0.5)
+    q[9321, 0] = 0.5
+    Q.slerp(p, q, 0.5)  # and finite input is accepted
 
 
 def test_errors_zero_axis():
