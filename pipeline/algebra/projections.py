@@ -20,7 +20,7 @@ Conventions chosen here:
   infinity) raises ValueError; small nonzero ``q0`` gives large finite points.
 * **Log map** (:func:`log_ball`): ``log q = (theta/2) n`` with ``theta in [0, 2 pi]``: S³ fills the ball of
   radius pi (whose boundary sphere is the single point -1), the hemisphere ``q0 >= 0`` the ball of radius
-  pi/2.  :func:`rotation_vector`: ``theta n`` with ``theta in [0, pi]`` (``q`` flipped to ``q0 >= 0``): SO(3)
+  pi/2.  ``quaternion.to_rotvec``: ``theta n`` with ``theta in [0, pi]`` (``q`` flipped to ``q0 >= 0``): SO(3)
   as the ball of radius pi with antipodal boundary points glued (:func:`antipode_on_boundary`).
 """
 
@@ -45,8 +45,6 @@ __all__ = [
     "inverse_gnomonic",
     "log_ball",
     "exp_ball",
-    "rotation_vector",
-    "from_rotation_vector",
     "antipode_on_boundary",
 ]
 
@@ -269,29 +267,6 @@ def exp_ball(x) -> np.ndarray:
     if np.any(r > np.pi + UNIT_ATOL):
         raise ValueError(f"x lies outside the log ball of radius pi: max |x| = {float(r.max()):.6g}")
     return quaternion.exp(x)
-
-
-def rotation_vector(q) -> np.ndarray:
-    """Rotation vector ``theta n`` with ``theta in [0, pi]``, shape ``(..., 3)`` (``quaternion.as_rotvec``).
-
-    ``q`` is flipped to ``q0 >= 0`` first, so ``q`` and ``-q`` give the same point: SO(3) = RP³ as the
-    ball of radius pi.  Half turns (``q0 = 0``) land on the boundary sphere, where ``pi n`` and ``-pi n``
-    are the same rotation (see :func:`antipode_on_boundary`); which one is returned follows the sign of
-    the vector part of the ``q`` given.
-    """
-    return quaternion.as_rotvec(as_unit(q, "q", 4))
-
-
-def from_rotation_vector(x) -> np.ndarray:
-    """Quaternion ``exp(x/2)`` (``q0 >= 0``) of a rotation vector ``x`` with ``|x| <= pi``, shape ``(..., 4)``.
-
-    ``|x| > pi`` (beyond :data:`UNIT_ATOL`) raises ValueError.
-    """
-    x = as_array(x, "x", 3)
-    r = np.sqrt(np.einsum("...i,...i->...", x, x))
-    if np.any(r > np.pi + UNIT_ATOL):
-        raise ValueError(f"rotation vector longer than pi: max |x| = {float(r.max()):.6g}")
-    return quaternion.from_rotvec(x)
 
 
 def antipode_on_boundary(x, atol: float = 1e-9) -> np.ndarray:

@@ -12,7 +12,7 @@ Conventions (pinned project-wide, see docs/design.md §3):
   ``R(q)`` (the seed's ``R3(q0, q1, q2, q3)``), whose **columns are the frame**: first column T,
   then N, then B.  ``q`` and ``-q`` are the same rotation.
 * Angles: :func:`to_axis_angle` returns ``theta`` in ``[0, 2*pi]`` (it keeps the sign of ``q``, so
-  ``from_axis_angle(*to_axis_angle(q)) == q``); :func:`as_rotvec` returns a rotation vector of
+  ``from_axis_angle(*to_axis_angle(q)) == q``); :func:`to_rotvec` returns a rotation vector of
   length in ``[0, pi]`` (like scipy); :func:`log` returns a 3-vector of length in ``[0, pi]``.
 
 All arithmetic is float64.  Large stacks are processed in cache-sized blocks of explicit
@@ -41,7 +41,7 @@ __all__ = [
     "slerp",
     "make_continuous",
     "from_rotvec",
-    "as_rotvec",
+    "to_rotvec",
 ]
 
 #: Number of elements handled per block by the blocked kernels: the block's temporaries stay in
@@ -639,7 +639,7 @@ def from_rotvec(rotvec) -> np.ndarray:
     return _exp(0.5 * _as_float(rotvec, 3, "rotvec"), "rotvec")
 
 
-def as_rotvec(q) -> np.ndarray:
+def to_rotvec(q) -> np.ndarray:
     """Rotation vector ``theta n`` with ``theta in [0, pi]`` (scipy's ``as_rotvec`` convention).
 
     ``q`` and ``-q`` give the same rotation vector (``q`` is first flipped to ``q0 >= 0``).

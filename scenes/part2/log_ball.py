@@ -55,7 +55,7 @@ def rotvec_pieces(q):
     Returns [points (m, 3)]: each crossing of q0 = 0 (a half turn) ends a piece at π m̂ and starts the next
     at −π m̂, the other representative of the same rotation.  Each run of constant sign is flipped to
     q0 ≥ 0 with the sign of its vector part kept, so its boundary point is the one it reaches."""
-    return [projections.rotation_vector(s * projections.unball(x, s)) for x, s in signed_pieces(q)]
+    return [quaternion.to_rotvec(s * projections.unball(x, s)) for x, s in signed_pieces(q)]
 
 
 def crossing(q):

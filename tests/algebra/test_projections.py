@@ -342,38 +342,38 @@ def test_rotation_vector_fills_ball_of_radius_pi_and_ignores_sign():
     n = random_axes(200)
     theta = RNG.uniform(0, 2 * np.pi, 200)
     q = Q.from_axis_angle(n, theta)
-    rv = P.rotation_vector(q)
+    rv = Q.to_rotvec(q)
     np.testing.assert_allclose(np.linalg.norm(rv, axis=-1), np.minimum(theta, 2 * np.pi - theta), atol=1e-12)
     expected = np.where((theta <= np.pi)[:, None], theta[:, None] * n, (theta - 2 * np.pi)[:, None] * n)
     np.testing.assert_allclose(rv, expected, atol=1e-12)
-    np.testing.assert_allclose(P.rotation_vector(-q), rv, atol=1e-12)
-    np.testing.assert_allclose(Q.to_matrix(P.from_rotation_vector(rv)), Q.to_matrix(q), atol=1e-12)
+    np.testing.assert_allclose(Q.to_rotvec(-q), rv, atol=1e-12)
+    np.testing.assert_allclose(Q.to_matrix(Q.from_rotvec(rv)), Q.to_matrix(q), atol=1e-12)
 
 
 def test_rotation_vector_ball_glues_antipodal_boundary_points():
     n = random_axes(20)
-    plus = P.from_rotation_vector(np.pi * n)
-    minus = P.from_rotation_vector(-np.pi * n)
+    plus = Q.from_rotvec(np.pi * n)
+    minus = Q.from_rotvec(-np.pi * n)
     np.testing.assert_allclose(minus, -plus, atol=1e-15)  # opposite quaternions ...
     np.testing.assert_allclose(Q.to_matrix(minus), Q.to_matrix(plus), atol=1e-15)  # ... the same rotation
     np.testing.assert_allclose(P.antipode_on_boundary(np.pi * n), -np.pi * n, atol=0)
     inner = 0.5 * np.pi * n
     np.testing.assert_array_equal(P.antipode_on_boundary(inner), inner)
     # a half turn lands on the boundary; its glued partner is the same rotation
-    rv = P.rotation_vector(Q.from_axis_angle(n, np.pi))
+    rv = Q.to_rotvec(Q.from_axis_angle(n, np.pi))
     np.testing.assert_allclose(np.linalg.norm(rv, axis=-1), np.pi, atol=1e-14)
-    np.testing.assert_allclose(Q.to_matrix(P.from_rotation_vector(P.antipode_on_boundary(rv))),
-                               Q.to_matrix(P.from_rotation_vector(rv)), atol=1e-14)
+    np.testing.assert_allclose(Q.to_matrix(Q.from_rotvec(P.antipode_on_boundary(rv))),
+                               Q.to_matrix(Q.from_rotvec(rv)), atol=1e-14)
     # a rotation by slightly less than pi is not glued to its antipode
     rv_in = 0.99 * np.pi * n[0]
-    assert not np.allclose(Q.to_matrix(P.from_rotation_vector(-rv_in)), Q.to_matrix(P.from_rotation_vector(rv_in)))
+    assert not np.allclose(Q.to_matrix(Q.from_rotvec(-rv_in)), Q.to_matrix(Q.from_rotvec(rv_in)))
 
 
 def test_projections_broadcast_over_stacks():
     q = random_unit(24).reshape(2, 3, 4, 4)
     x, s = P.ball(q)
     assert x.shape == (2, 3, 4, 3) and s.shape == (2, 3, 4)
-    for f in (P.stereographic, P.gnomonic, P.log_ball, P.rotation_vector):
+    for f in (P.stereographic, P.gnomonic, P.log_ball, Q.to_rotvec):
         assert f(q).shape == (2, 3, 4, 3)
     assert P.unball(x, s).shape == (2, 3, 4, 4)
     assert P.inverse_stereographic(P.stereographic(q)).shape == (2, 3, 4, 4)
@@ -384,7 +384,7 @@ def test_projections_broadcast_over_stacks():
 
 
 def test_wrong_shapes_raise():
-    for f in (P.ball, P.stereographic, P.gnomonic, P.log_ball, P.rotation_vector):
+    for f in (P.ball, P.stereographic, P.gnomonic, P.log_ball):
         with pytest.raises(ValueError, match=r"shape \(\.\.\., 4\)"):
             f([1.0, 0.0, 0.0])
     with pytest.raises(ValueError, match=r"shape \(\.\.\., 3\)"):
@@ -423,7 +423,5 @@ def test_points_outside_the_charts_raise():
         P.gnomonic([0.0, 0.0, 1.0, 0.0])
     with pytest.raises(ValueError, match="outside the log ball"):
         P.exp_ball([4.0, 0, 0])
-    with pytest.raises(ValueError, match="longer than pi"):
-        P.from_rotation_vector([0, 0, 3.5])
     with pytest.raises(ValueError, match="longer than pi"):
         P.antipode_on_boundary([0, 0, 3.5])

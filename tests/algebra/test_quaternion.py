@@ -377,7 +377,7 @@ def test_oracle_axis_angle_via_rotvec(oracle_data):
     rotvec = np.where((angle > np.pi)[:, None], -(TAU - angle)[:, None] * axis, angle[:, None] * axis)
     ref_rv = to_scipy(p).as_rotvec()
     assert np.abs(rotvec - ref_rv).max() < 1e-12
-    assert np.abs(Q.as_rotvec(p) - ref_rv).max() < 1e-12
+    assert np.abs(Q.to_rotvec(p) - ref_rv).max() < 1e-12
 
 
 def test_oracle_slerp(oracle_data):
@@ -841,7 +841,7 @@ def test_errors_wrong_last_axis():
     four = r"shape \(\.\.\., 4\)"
     three = r"shape \(\.\.\., 3\)"
     for fn in (Q.conjugate, Q.norm, Q.normalize, Q.inverse, Q.to_axis_angle, Q.to_matrix, Q.log,
-               Q.as_rotvec, Q.make_continuous):
+               Q.to_rotvec, Q.make_continuous):
         for bad in (np.zeros(3), np.ones((5, 3)), np.ones((2, 5)), 1.0):
             with pytest.raises(ValueError, match=four):
                 fn(bad)
@@ -944,8 +944,8 @@ def test_special_values():
     np.testing.assert_allclose(Q.exp(Q.log([-1.0, 0, 0, 0])), [-1, 0, 0, 0], atol=1e-15)
     np.testing.assert_allclose(Q.power([-1.0, 0, 0, 0], 0.5), [0, 1, 0, 0], atol=1e-15)
     np.testing.assert_allclose(Q.log([3.0, 0, 0, 4.0]), [0, 0, np.arctan2(4, 3)], atol=1e-15)  # norm dropped
-    assert np.array_equal(Q.as_rotvec(Q.identity()), np.zeros(3))
-    np.testing.assert_allclose(Q.as_rotvec(-Q.from_axis_angle([0, 1.0, 0], 0.5)), [0, 0.5, 0], atol=1e-15)
+    assert np.array_equal(Q.to_rotvec(Q.identity()), np.zeros(3))
+    np.testing.assert_allclose(Q.to_rotvec(-Q.from_axis_angle([0, 1.0, 0], 0.5)), [0, 0.5, 0], atol=1e-15)
 
 
 def test_exp_and_log_are_smooth_near_zero_and_minus_one():

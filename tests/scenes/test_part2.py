@@ -169,18 +169,18 @@ def test_log_ball_rotation_vectors_and_glued_antipodes_are_the_same_rotations():
     for x in pieces:
         assert np.all(np.linalg.norm(x, axis=1) <= np.pi + 1e-9)
     inner = np.concatenate([x[np.abs(np.linalg.norm(x, axis=1) - np.pi) > 1e-9] for x in pieces])
-    same_rotation(projections.from_rotation_vector(inner), q[np.abs(q[:, 0]) > 1e-9], atol=1e-9)
+    same_rotation(quaternion.from_rotvec(inner), q[np.abs(q[:, 0]) > 1e-9], atol=1e-9)
     ((exit_, entry),) = m.crossing(q)
     assert np.isclose(np.linalg.norm(exit_), np.pi)
     np.testing.assert_allclose(entry, -exit_, atol=1e-12)
-    same_rotation(projections.from_rotation_vector(exit_), projections.from_rotation_vector(entry))
+    same_rotation(quaternion.from_rotvec(exit_), quaternion.from_rotvec(entry))
     stage = REG.figures["part2/log_ball"].stage(1)
     glued = centres(stage, "glued").reshape(-1, 2, 3)
     assert len(glued) == 1 + len(m.GLUED)
     for a, b in glued:
         np.testing.assert_allclose(np.linalg.norm(a), np.pi, atol=1e-9)
         np.testing.assert_allclose(b, -a, atol=1e-9)
-        same_rotation(projections.from_rotation_vector(a), projections.from_rotation_vector(b))
+        same_rotation(quaternion.from_rotvec(a), quaternion.from_rotvec(b))
         np.testing.assert_allclose(projections.antipode_on_boundary(a), b, atol=1e-9)
 
 
