@@ -163,7 +163,7 @@ def arrow(
         ]
     else:  # all head
         sections = [[(0.0, 0.0), (hr, 0.0)], [(hr, 0.0), (0.0, length)]]
-    return revolve(sections, a, b - a, sides, material, name)
+    return revolve(sections, a, b - a, sides, material, name).tagged("arrow", (a, b))
 
 
 def triad(
@@ -180,7 +180,8 @@ def triad(
     ``frame`` must be orthonormal to 1e-3 (left-handed frames, e.g. reflections,
     are allowed).  ``materials`` gives the arrows' materials in column order;
     ``style="ghost"`` draws all three with the "ghost" material (a reference
-    frame such as the identity).  Returns ``[arrow_T, arrow_N, arrow_B]``.
+    frame such as the identity).  Returns ``[arrow_T, arrow_N, arrow_B]``, each
+    with role "axis" (see ``Shape``).
     """
     f = np.asarray(frame, dtype=np.float64)
     if f.shape != (3, 3):
@@ -198,7 +199,8 @@ def triad(
     if len(materials) != 3:
         raise ValueError(f"materials must name 3 materials, got {materials!r}")
     o = _vec3("origin", origin)
-    return [arrow(o, o + length * f[:, k], radius, material=materials[k], name=f"{name}.{'TNB'[k]}") for k in range(3)]
+    return [arrow(o, o + length * f[:, k], radius, material=materials[k], name=f"{name}.{'TNB'[k]}").tagged(
+        "axis", (o, o + length * f[:, k])) for k in range(3)]
 
 
 def _arc_setup(axis, angle, radius, start, center, pitch, tube_radius):
@@ -271,6 +273,9 @@ def angle_arc(
     axis (default ``perpendicular(axis)``).  With ``arrowhead`` the end is a cone
     whose tip is exactly the arc's end point.
 
+    The Shape has role "arc" and anchor (centre, points along the arc from angle 0 to
+    the tip), for ``pipeline.lint``.
+
     Multiple turns: the arc rises along the axis by ``pitch`` per full turn,
     ``+ pitch·|φ|/2π·axis``, so the turns of a 4π arc do not overlap.  Default
     pitch: 0 while the arc leaves room for its head before coming back to its
@@ -286,8 +291,9 @@ def angle_arc(
     phi_end = angle - sign * (0.75 * head_len) / speed  # tube ends inside the cone
     samples = max(8, int(np.ceil(96 * abs(phi_end) / (2 * np.pi))) + 1)
     tube = curve_tube(at(np.linspace(0.0, phi_end, samples)), tube_radius, sides=sides, material=material)
+    anchor = np.concatenate([c[None], at(np.linspace(0.0, angle, max(9, samples)))])
     if not arrowhead:
-        return Shape(tube.mesh, material, tube.normals, None, name)
+        return Shape(tube.mesh, material, tube.normals, None, name, "arc", anchor)
     tip = at(angle)
     foot = at(angle - sign * head_len / speed)
     h = float(np.linalg.norm(tip - foot))
@@ -300,7 +306,7 @@ def angle_arc(
         process=False,
         validate=False,
     )
-    return Shape(mesh, material, np.concatenate([tube.normals, cone.normals]), None, name)
+    return Shape(mesh, material, np.concatenate([tube.normals, cone.normals]), None, name, "arc", anchor)
 
 
 def marker(

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import trimesh
@@ -21,6 +21,14 @@ class Shape:
     colours:  (n, 3) per-vertex linear RGB multiplying nothing: it replaces the
               material colour (used for hemisphere colouring along a curve).
     name:     for debugging and error messages.
+    role:     what the shape draws, for tools that read a figure rather than render it
+              (``pipeline.lint``): "" (a plain surface), "arrow" (``arrow``), "axis" (a frame
+              axis from ``triad``) or "arc" (``angle_arc``).  Set by the glyph builders.
+    anchor:   the 3D points that define a glyph of that role, as a tuple of (x, y, z):
+              arrow/axis -> (start, tip); arc -> (centre, p0, ..., pk) along the arc, p0 at
+              angle 0 and pk at its tip.
+    Neither ``role`` nor ``anchor`` reaches the renderer or the cache key (the key hashes
+    the mesh, normals, colours and material only): they change no pixel.
     """
 
     mesh: trimesh.Trimesh
@@ -28,7 +36,11 @@ class Shape:
     normals: np.ndarray | None = None
     colours: np.ndarray | None = None
     name: str = ""
+    role: str = ""
+    anchor: tuple = ()
     _resolved: Material = field(init=False, repr=False)
+
+    ROLES = ("", "arrow", "axis", "arc")
 
     def __post_init__(self):
         object.__setattr__(self, "_resolved", material(self.material))
@@ -44,6 +56,18 @@ class Shape:
                         f"shape {self.name!r}: {attr} must have shape ({n}, 3), got {arr.shape}"
                     )
                 object.__setattr__(self, attr, arr)
+        if self.role not in self.ROLES:
+            raise ValueError(f"shape {self.name!r}: unknown role {self.role!r}; expected one of {self.ROLES}")
+        anchor = np.asarray(self.anchor, dtype=np.float64).reshape(-1, 3) if len(self.anchor) else np.empty((0, 3))
+        if not np.isfinite(anchor).all():
+            raise ValueError(f"shape {self.name!r}: anchor points must be finite")
+        if self.role and len(anchor) < 2:
+            raise ValueError(f"shape {self.name!r}: a shape with role {self.role!r} needs at least 2 anchor points")
+        object.__setattr__(self, "anchor", tuple(tuple(float(c) for c in p) for p in anchor))
+
+    def tagged(self, role: str, anchor) -> Shape:
+        """The same shape with its glyph ``role`` and ``anchor`` points set (see the class docstring)."""
+        return replace(self, role=role, anchor=tuple(map(tuple, np.asarray(anchor, dtype=np.float64))))
 
     @property
     def look(self) -> Material:
@@ -65,7 +89,11 @@ class Shape:
         if self.normals is not None:
             normals = self.normals @ m[:3, :3].T
             normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-        return Shape(mesh, self.material, normals, self.colours, self.name)
+        anchor = ()
+        if self.anchor:
+            pts = np.asarray(self.anchor, dtype=np.float64)
+            anchor = tuple(map(tuple, pts @ m[:3, :3].T + m[:3, 3]))
+        return Shape(mesh, self.material, normals, self.colours, self.name, self.role, anchor)
 
 
 def flatten(objects) -> list[Shape]:

@@ -220,3 +220,55 @@ def test_revolve_cone_and_cylinder(solid):
 def test_bad_glyph_inputs(build, match):
     with pytest.raises(ValueError, match=match):
         build()
+
+
+# --- roles and anchors (read by pipeline.lint; never rendered) -------------------------
+
+
+def test_glyphs_record_their_role_and_anchor_points():
+    a = arrow((0.1, 0.2, 0.3), (1.0, -0.5, 2.0))
+    assert a.role == "arrow" and a.anchor == ((0.1, 0.2, 0.3), (1.0, -0.5, 2.0))
+    R = random_rotation(3)
+    axes = triad(R, origin=(1, 2, 3), length=0.7)
+    assert [s.role for s in axes] == ["axis"] * 3
+    for k, s in enumerate(axes):
+        np.testing.assert_allclose(s.anchor, [(1, 2, 3), np.array([1, 2, 3]) + 0.7 * R[:, k]], atol=1e-12)
+        # the anchor's tip is the cone's apex
+        assert np.linalg.norm(np.asarray(s.mesh.vertices) - s.anchor[1], axis=1).min() < 1e-12
+    assert marker((0, 0, 0)).role == "" and marker((0, 0, 0)).anchor == ()
+
+
+@pytest.mark.parametrize("angle, pitch", [(2.0, None), (-1.2, None), (4 * np.pi, 0.1)])
+def test_an_arc_anchor_is_its_centre_and_points_along_the_arc(angle, pitch):
+    n, c, r = np.array([1.0, 2.0, 2.0]) / 3, np.array([0.3, -0.2, 0.5]), 0.6
+    start = np.cross(n, [0.0, 0.0, 1.0])
+    s = angle_arc(n, angle, radius=r, start=start, center=c, pitch=pitch)
+    assert s.role == "arc"
+    p = np.asarray(s.anchor)
+    np.testing.assert_allclose(p[0], c)
+    rim = p[1:] - c
+    radial = rim - np.outer(rim @ n, n)
+    np.testing.assert_allclose(np.linalg.norm(radial, axis=1), r, atol=1e-12)
+    np.testing.assert_allclose(radial[0] / r, start / np.linalg.norm(start), atol=1e-12)
+    # the last point is the arrowhead's tip: the end of the turn by `angle` about n
+    tip = rodrigues(n, angle) @ (r * start / np.linalg.norm(start))
+    np.testing.assert_allclose(radial[-1], tip - (tip @ n) * n, atol=1e-12)
+    assert np.linalg.norm(np.asarray(s.mesh.vertices) - p[-1], axis=1).min() < 1e-9
+
+
+def test_moving_a_glyph_moves_its_anchor_and_keeps_its_role():
+    a = arrow((0, 0, 0), (0, 0, 1))
+    m = np.eye(4)
+    m[:3, :3] = rodrigues([1, 0, 0], np.pi / 2)
+    m[:3, 3] = (1, 2, 3)
+    b = a.transformed(m)
+    assert b.role == "arrow"
+    np.testing.assert_allclose(b.anchor, [(1, 2, 3), (1, 1, 3)], atol=1e-12)
+
+
+def test_a_role_must_be_known_and_anchored():
+    a = arrow((0, 0, 0), (0, 0, 1))
+    with pytest.raises(ValueError, match="unknown role"):
+        a.tagged("banner", a.anchor)
+    with pytest.raises(ValueError, match="anchor"):
+        a.tagged("arc", [(0, 0, 0)])
