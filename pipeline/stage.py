@@ -178,6 +178,9 @@ class Stage:
     objects: Shapes (nested lists allowed); labels: Labels; camera: Camera.
     caption: one line under the image for this step (e.g. "θ = 120°").
     floor:   draw the studio floor under the objects.
+    moving_camera: this step's view is meant to differ from the figure's other steps
+             (a camera flight); ``pipeline.lint``'s steady-camera rule then leaves the
+             step out.  Changes no pixel and no cache key.
     """
 
     objects: list = field(default_factory=list)
@@ -185,6 +188,7 @@ class Stage:
     camera: Camera = field(default_factory=Camera.looking_at)
     caption: str = ""
     floor: bool = True
+    moving_camera: bool = False
 
     def __post_init__(self):
         shapes = flatten(self.objects)
