@@ -160,6 +160,8 @@ def _regress(args, specs, registry) -> int:
                   + ", ".join(refused), file=sys.stderr)
         return 1 if refused or registry.import_errors else 0
     diff = run_diff(specs, registry.figures)
+    for w in diff.warnings:
+        print(f"warning: {w}", file=sys.stderr)
     failed = [r for r in diff.rows if r.failed]
     for r in failed:
         print(f"FAIL {r.fig_id} step {r.step + 1}: {r.status}: {'; '.join(r.reasons)}", file=sys.stderr)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import html
+import json
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -10,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.cache import Manifest
-from pipeline.compare.rule import RULE, Rule, compare_images, load_png
+from pipeline.compare.rule import RULE, TIGHT, Rule, compare_images, load_png, rule_for
 from pipeline.config import paths
 from pipeline.executor import image_paths
 from pipeline.files import atomic_write_text, mark_owned, remove_owned
@@ -41,10 +42,24 @@ class DiffReport:
     rows: list[Row]
     stale: list[str]  # references whose figure or step no longer exists
     path: Path
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def ok(self) -> bool:
         return not self.stale and not any(r.failed for r in self.rows)
+
+
+VARIANTS = "variants.json"  # in the references folder: figure id -> Mitsuba variant that rendered it
+
+
+def reference_variants(root: Path | None = None) -> dict[str, str]:
+    """Figure id -> the render variant of its reference images (empty when unrecorded)."""
+    root = root if root is not None else paths().references
+    try:
+        data = json.loads((root / VARIANTS).read_text())
+        return {str(k): str(v) for k, v in data.items()} if isinstance(data, dict) else {}
+    except (OSError, ValueError):
+        return {}
 
 
 def stale_references(specs_by_id: dict, root: Path | None = None) -> list[str]:
@@ -60,12 +75,14 @@ def stale_references(specs_by_id: dict, root: Path | None = None) -> list[str]:
     return out
 
 
-def run_diff(specs, all_specs_by_id: dict, rule: Rule = RULE, figures: Path | None = None,
+def run_diff(specs, all_specs_by_id: dict, rule: Rule | None = None, figures: Path | None = None,
              references: Path | None = None, report_dir: Path | None = None, preset: str = PRESET) -> DiffReport:
     """Compare every step of `specs` (already rendered at the ci preset) with its reference.
 
     The report folder (default figures/diff) is replaced; a folder there that the pipeline did not
-    write is refused (`files.NotOwned`), never deleted.
+    write is refused (`files.NotOwned`), never deleted.  Without an explicit `rule`, each image is judged
+    by `rule_for(its render variant, its reference's variant)`: the tight rule when they agree, else the
+    loose one with a warning in the report.
     """
     where = paths()
     figures = figures if figures is not None else where.figures
@@ -77,8 +94,15 @@ def run_diff(specs, all_specs_by_id: dict, rule: Rule = RULE, figures: Path | No
     img_dir = report_dir / "img"
     img_dir.mkdir(parents=True)
     manifest = Manifest(figures / preset / "manifest.json")
-    rows = []
+    ref_variants = reference_variants(references)
+    rows, warnings = [], []
     for spec in specs:
+        chosen = rule
+        if chosen is None:
+            variant = (manifest.entries.get(Manifest.image_id(spec.id, 0)) or {}).get("variant", "unknown")
+            chosen, warning = rule_for(variant, ref_variants.get(spec.id))
+            if warning:
+                warnings.append(f"{spec.id}: {warning}")
         for step in range(spec.steps):
             damaged = manifest.damaged(Manifest.image_id(spec.id, step))
             new_path = image_paths(preset, spec.id, step, figures)["png"]
@@ -86,9 +110,11 @@ def run_diff(specs, all_specs_by_id: dict, rule: Rule = RULE, figures: Path | No
                 rows.append(Row(spec.id, step, "damaged render",
                                 [f"{_shown(f)} differs from the size and hash the build recorded" for f in damaged]))
                 continue
-            rows.append(_compare_one(spec.id, step, rule, figures, references, img_dir, preset))
+            row = _compare_one(spec.id, step, chosen, figures, references, img_dir, preset)
+            row.metrics["rule"] = "tight" if chosen == TIGHT else "loose" if chosen == RULE else "custom"
+            rows.append(row)
     stale = stale_references(all_specs_by_id, references)
-    report = DiffReport(rows, stale, report_dir / "index.html")
+    report = DiffReport(rows, stale, report_dir / "index.html", warnings)
     atomic_write_text(report.path, _html(report, rule))
     return report
 
@@ -140,7 +166,7 @@ def _magma(values: np.ndarray) -> np.ndarray:
     return (colormaps["magma"](np.clip(values, 0, 1))[..., :3] * 255).astype(np.uint8)
 
 
-def _html(report: DiffReport, rule: Rule) -> str:
+def _html(report: DiffReport, rule: Rule | None) -> str:
     rows = sorted(report.rows, key=lambda r: (not r.failed, r.fig_id, r.step))
     n_fail = sum(r.failed for r in rows)
     parts = [
@@ -151,9 +177,12 @@ def _html(report: DiffReport, rule: Rule) -> str:
         "figure{display:inline-block;margin:4px 8px 4px 0}figcaption{font-size:12px;color:#555}"
         "img{width:320px;image-rendering:pixelated;border:1px solid #ddd}</style>",
         f"<h1>Image diff: {n_fail} of {len(rows)} images fail</h1>",
-        f"<p>Rule: mean FLIP ≤ {rule.flip_mean}, FLIP p99.9 ≤ {rule.flip_p999}, "
-        f"pixels differing by &gt; {rule.pixel_tol}/255 ≤ {100 * rule.share:.2f}%.</p>",
     ]
+    for name, r in ((("given", rule),) if rule is not None else (("tight (same variant)", TIGHT),
+                                                                  ("loose (other variant)", RULE))):
+        parts.append(f"<p>Rule, {name}: mean FLIP ≤ {r.flip_mean}, FLIP p99.9 ≤ {r.flip_p999}, "
+                     f"pixels differing by &gt; {r.pixel_tol}/255 ≤ {100 * r.share:.2f}%.</p>")
+    parts += [f"<p class='fail'>warning: {html.escape(w)}</p>" for w in report.warnings]
     if report.stale:
         parts.append("<div class='row fail'><h2>References for figures that no longer exist</h2><ul>")
         parts += [f"<li>{html.escape(s)}</li>" for s in report.stale]
@@ -199,4 +228,8 @@ def update_references(specs, report, references: Path | None = None,
             if k.isdigit() and int(k) > spec.steps:
                 extra.unlink()  # the figure lost steps
         accepted.append(spec.id)
+    if accepted:
+        variants = reference_variants(references)
+        variants.update({fig_id: report.variant for fig_id in accepted})
+        atomic_write_text(references / VARIANTS, json.dumps(dict(sorted(variants.items())), indent=1) + "\n")
     return accepted, refused

@@ -1,4 +1,10 @@
-"""The image-diff rule: FLIP plus a two-part per-pixel test, calibrated on the noise floor.
+"""The image-diff rules: FLIP plus a two-part per-pixel test, in two tiers.
+
+- `TIGHT`, for a render of the same Mitsuba variant as the references: same variant, seed and preset
+  give bit-identical pixels (measured: Dr.Jit thread counts 1 and 2, separate processes, 16 images
+  incl. glass shells: every pixel equal), so any visible change fails.
+- `RULE` (loose), for another variant (the scalar fallback renders other noise): calibrated on the noise
+  between two seeds; the regression report warns that it is in use.
 
 An image passes when all of these hold (thresholds in `RULE`, measured in
 bench/calibrate_diff.py and written in the README):
@@ -41,6 +47,21 @@ class Rule:
 # 24/255.  Planted changes (tests/compare/test_rule.py) reach FLIP p99.9 0.76-0.87.  Thresholds sit
 # 1.6-1.9x above the noise floor and below every planted change.
 RULE = Rule(flip_mean=0.07, flip_p999=0.45, pixel_tol=24, share=0.03)
+
+# Same variant as the references.  Same-seed variation measured 0 (see the module docstring); the
+# thresholds admit a few antialiased text pixels.  Planted changes that the loose rule passes fail
+# here (tests/compare/test_rule.py): the key light 10 degrees lower (mean FLIP 0.023-0.041) and the
+# T red 8% darker (0.03-0.18% of pixels off by > 4/255, FLIP p99.9 0.045-0.10).
+TIGHT = Rule(flip_mean=0.001, flip_p999=0.02, pixel_tol=4, share=0.0001)
+
+
+def rule_for(variant: str, reference_variant: str | None) -> tuple[Rule, str | None]:
+    """The rule for renders of `variant` against references of `reference_variant`, and a warning
+    when the loose rule has to be used."""
+    if reference_variant is not None and variant == reference_variant:
+        return TIGHT, None
+    return RULE, (f"renders use {variant} but the references were made with {reference_variant or 'an unknown variant'}"
+                  ": comparing with the loose rule calibrated on the noise between seeds")
 
 
 @dataclass

@@ -88,3 +88,21 @@ def test_report_shows_reference_then_new_then_diffs(tmp_path):
     update_references([spec], build, references=refs, figures=figs)
     report = run_diff([spec], {spec.id: spec}, figures=figs, references=refs, report_dir=tmp_path / "diff")
     assert list(report.rows[0].images) == ["reference", "new", "diff ×8", "FLIP"]
+
+
+def test_references_record_their_variant_and_pick_the_rule(tmp_path):
+    import json
+
+    from pipeline.compare.regress import VARIANTS
+
+    figs, refs = tmp_path / "figures", tmp_path / "refs"
+    s = _spec(tmp_path, "tiered")
+    build = Builder(get_preset("ci"), root=figs).build([s])
+    update_references([s], build, references=refs, figures=figs)
+    assert json.loads((refs / VARIANTS).read_text()) == {"part9/tiered": build.variant}
+    same = run_diff([s], {s.id: s}, figures=figs, references=refs, report_dir=tmp_path / "d1")
+    assert same.rows[0].metrics["rule"] == "tight" and same.warnings == [] and same.ok
+    (refs / VARIANTS).write_text(json.dumps({"part9/tiered": "some_other_variant"}))
+    other = run_diff([s], {s.id: s}, figures=figs, references=refs, report_dir=tmp_path / "d2")
+    assert other.rows[0].metrics["rule"] == "loose" and "some_other_variant" in other.warnings[0]
+    assert "warning:" in other.path.read_text()

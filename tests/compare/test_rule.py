@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pipeline.compare.rule import RULE, Rule, compare_images
+from pipeline.compare.rule import RULE, TIGHT, Rule, compare_images, rule_for
 from pipeline.executor import seed_of
 from pipeline.figures import discover
 from pipeline.geometry.shape import Shape
@@ -110,3 +110,40 @@ def test_rule_reasons_name_the_metric():
 def test_size_mismatch_is_a_clear_error():
     with pytest.raises(ValueError, match="image sizes differ: reference 4x2, new 2x4"):
         compare_images(np.zeros((2, 4, 3), np.uint8), np.zeros((4, 2, 3), np.uint8))
+
+
+# --- the tight rule (same variant as the references) ---------------------------------------------
+
+def test_same_seed_rerender_passes_the_tight_rule(euler):
+    stage, ref = euler
+    cmp = compare_images(ref, render("part1/euler_axis", stage, step=1), TIGHT)
+    assert cmp.passed and cmp.metrics["max_abs"] == 0
+
+
+def test_key_light_ten_degrees_lower_fails_the_tight_rule(euler, monkeypatch):
+    import pipeline.render.scene as scene
+
+    stage, ref = euler
+    monkeypatch.setattr(scene, "KEY_ELEVATION", scene.KEY_ELEVATION - 10.0)
+    lower = render("part1/euler_axis", stage, step=1)
+    assert compare_images(ref, lower).passed  # why the tight tier exists: the loose rule lets this through
+    cmp = compare_images(ref, lower, TIGHT)
+    assert not cmp.passed and cmp.metrics["flip_mean"] > 10 * TIGHT.flip_mean, cmp.metrics
+
+
+def test_tangent_red_eight_percent_darker_fails_the_tight_rule(euler):
+    stage, ref = euler
+    t = material("T")
+    darker = [Shape(s.mesh, Material(t.kind, tuple(0.92 * c for c in t.colour), t.roughness, t.opacity), s.normals,
+                    s.colours) if s.material == "T" else s for s in stage.objects]
+    new = render("part1/euler_axis", replace(stage, objects=darker), step=1)
+    assert compare_images(ref, new).passed  # the loose rule misses it
+    cmp = compare_images(ref, new, TIGHT)
+    assert not cmp.passed, cmp.metrics
+
+
+def test_rule_for_picks_the_tier_and_warns():
+    assert rule_for("llvm_ad_rgb", "llvm_ad_rgb") == (TIGHT, None)
+    rule, warning = rule_for("scalar_rgb", "llvm_ad_rgb")
+    assert rule == RULE and "scalar_rgb" in warning and "llvm_ad_rgb" in warning
+    assert rule_for("llvm_ad_rgb", None)[0] == RULE
