@@ -96,7 +96,7 @@ def test_linear_rgb_to_lab_matches_published_values(rgb, expected):
 
 
 def test_the_palette_meets_its_own_rule_where_it_says_so():
-    """DESIGN §3 asks framing colours to differ from axis colours by ΔE2000 >= 20: they do not
+    """docs/design.md §3 asks framing colours to differ from axis colours by ΔE2000 >= 20: they do not
     all (green N = green parallel transport, blue B = blue Frenet), which is why the lint's
     colour rule fires where a framing's tube and its same-coloured arrows meet."""
     de = float(delta_e2000(linear_rgb_to_lab(palette.N), linear_rgb_to_lab(palette.PARALLEL)))
