@@ -259,8 +259,9 @@ def angle_arc(
     axis (default ``perpendicular(axis)``).  With ``arrowhead`` the end is a cone
     whose tip is exactly the arc's end point.
 
-    The Shape has role "arc" and anchor (centre, points along the arc from angle 0 to
-    the tip), for ``pipeline.lint``.
+    The Shape has role "arc" and anchor (centre, an odd number of points along the arc
+    from angle 0 to the tip), for ``pipeline.lint``; ``shape.label_at(outset)`` is the arc's
+    label anchor, equal to ``arc_midpoint`` with the same arguments (no need to repeat them).
 
     Multiple turns: the arc rises along the axis by ``pitch`` per full turn,
     ``+ pitch·|φ|/2π·axis``, so the turns of a 4π arc do not overlap.  Default
@@ -277,7 +278,8 @@ def angle_arc(
     phi_end = angle - sign * (0.75 * head_len) / speed  # tube ends inside the cone
     samples = max(8, int(np.ceil(96 * abs(phi_end) / (2 * np.pi))) + 1)
     tube = curve_tube(at(np.linspace(0.0, phi_end, samples)), tube_radius, sides=sides, material=material)
-    anchor = np.concatenate([c[None], at(np.linspace(0.0, angle, max(9, samples)))])
+    count = max(9, samples) | 1  # odd: the middle anchor point is exactly at angle / 2 (Shape.label_at)
+    anchor = np.concatenate([c[None], at(np.linspace(0.0, angle, count))])
     if not arrowhead:
         return Shape(tube.mesh, material, tube.normals, None, name, "arc", anchor)
     tip = at(angle)

@@ -69,6 +69,18 @@ class Shape:
         """The same shape with its glyph ``role`` and ``anchor`` points set (see the class docstring)."""
         return replace(self, role=role, anchor=tuple(map(tuple, np.asarray(anchor, dtype=np.float64))))
 
+    def label_at(self, outset: float = 0.0) -> np.ndarray:
+        """Where an angle arc's label goes: the point (3,) halfway along the arc, moved `outset` radially
+        away from its axis (equal to ``arc_midpoint`` called with the arc's own arguments)."""
+        if self.role != "arc":
+            raise ValueError(f"shape {self.name!r}: label_at needs an angle arc (role 'arc'), not {self.role!r}")
+        arc = np.asarray(self.anchor, dtype=np.float64)[1:]
+        m = len(arc) // 2
+        p = arc[m]
+        # equal angle steps: the second difference points at the axis (a helix's rise cancels)
+        inward = arc[m - 1] - 2.0 * p + arc[m + 1]
+        return p - float(outset) * inward / np.linalg.norm(inward)
+
     @property
     def look(self) -> Material:
         """The resolved Material."""

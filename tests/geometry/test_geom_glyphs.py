@@ -272,3 +272,14 @@ def test_a_role_must_be_known_and_anchored():
         a.tagged("banner", a.anchor)
     with pytest.raises(ValueError, match="anchor"):
         a.tagged("arc", [(0, 0, 0)])
+
+
+@pytest.mark.parametrize("angle,outset,pitch", [(0.8, 0.0, None), (-2.0, 0.12, None), (4 * np.pi, 0.1, 0.2),
+                                                (np.pi, 0.05, None)])
+def test_an_arc_gives_its_own_label_anchor(angle, outset, pitch):
+    kw = dict(radius=0.6, start=(1.0, 0.2, 0.0), center=(0.3, -0.2, 0.5), pitch=pitch)
+    arc = angle_arc((0.2, 0.1, 1.0), angle, **kw)
+    np.testing.assert_allclose(arc.label_at(outset), arc_midpoint((0.2, 0.1, 1.0), angle, outset=outset, **kw),
+                               atol=1e-12)
+    with pytest.raises(ValueError, match="needs an angle arc"):
+        arrow((0, 0, 0), (1, 0, 0)).label_at()
