@@ -1,6 +1,7 @@
 """The package's shape (docs/design.md §2): layers import only downwards, no import cycles, every test runs.
 
-The import walk reads every `pipeline/**/*.py` with `ast`, module-level and function-level imports
+The import walk (`pipeline.cache.imports_of`, the same walk that keys the cache on every module a
+figure imports) reads every `pipeline/**/*.py` with `ast`, module-level and function-level imports
 alike, and resolves relative imports (`from . import quaternion`, `from .frames import x`) to the
 modules they name.
 """
@@ -14,6 +15,8 @@ import sys
 from pathlib import Path
 
 import pytest
+
+from pipeline.cache import imports_of
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "pipeline"
@@ -39,37 +42,6 @@ def module_name(path: Path, root: Path = ROOT) -> str:
     if parts[-1] == "__init__":
         parts.pop()
     return ".".join(parts)
-
-
-def _exists(name: str, root: Path) -> bool:
-    p = root.joinpath(*name.split("."))
-    return p.with_suffix(".py").is_file() or (p / "__init__.py").is_file()
-
-
-def imports_of(path: Path, root: Path = ROOT) -> set[str]:
-    """Every module `path` imports (anywhere in the file), relative imports resolved.
-
-    `from pkg import name` counts as importing `pkg.name` when that is a module, else `pkg`.
-    """
-    me = module_name(path, root)
-    package = me if path.name == "__init__.py" else me.rpartition(".")[0]
-    out: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-        if isinstance(node, ast.Import):
-            out |= {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.split(".")
-                if node.level > 1:
-                    base = base[: -(node.level - 1)]
-                target = ".".join(base + ([node.module] if node.module else []))
-            else:
-                target = node.module or ""
-            for a in node.names:
-                sub = f"{target}.{a.name}"
-                out.add(sub if _exists(sub, root) else target)
-    out.discard("__future__")
-    return out
 
 
 def layer_of(module: str) -> str | None:
@@ -178,7 +150,7 @@ def test_low_layers_use_only_their_packages(layer):
     for path in sorted(PACKAGE.rglob("*.py")):
         if layer_of(module_name(path)) != layer:
             continue
-        for m in imports_of(path):
+        for m in imports_of(path, ROOT):
             top = m.split(".")[0]
             if top != "pipeline" and top not in sys.stdlib_module_names and top not in allowed:
                 bad.append(f"{module_name(path)} imports {m}")
