@@ -123,55 +123,101 @@ def _fix_up(mathml: str) -> str:
 
 
 _PRIMES = {"\u2032", "\u2033", "\u2034"}
+_BARS = {"|", "\u2016"}  # | and \| (also \lvert, \rvert, \vert as operators)
+_BRACES = {"\u23DF", "\u23DE"}  # \underbrace, \overbrace
+_VEC_ARROW = "\u2192"
+# x'_0: the prime, at full size in a zero-height box (so the row is no taller than x_0's),
+# is lowered from the superscript position by this much to the height of the base-line
+# prime of x' -- measured in Chromium with DejaVu Math TeX Gyre, the embedded math font.
+PRIME_DROP = "-0.38em"
 ET.register_namespace("", MATHML_NS)
+_NS = f"{{{MATHML_NS}}}"
 
 
-def _fix_primes(mathml: str) -> str:
-    """q' comes out of latex2mathml as a superscript U+2032, which Unicode math fonts already
-    draw raised and small: a superscript makes it tiny.  Put the prime on the base line."""
-    if "&#x02032;" not in mathml and "&#x02033;" not in mathml and "&#x02034;" not in mathml:
+def _el(tag: str, attrs: dict | None = None, text: str | None = None, kids=()) -> ET.Element:
+    e = ET.Element(_NS + tag, attrs or {})
+    e.text = text
+    e.extend(kids)
+    return e
+
+
+def _is_prime(el) -> bool:
+    return el.tag in (_NS + "mi", _NS + "mo") and (el.text or "").strip() in _PRIMES and len(el) == 0
+
+
+def _prime_mo(text: str) -> ET.Element:
+    return _el("mo", {"lspace": "0", "rspace": "0"}, text.strip())
+
+
+def _fix_script(el) -> ET.Element | None:
+    """Primes.  latex2mathml writes x' as a superscript U+2032, which Unicode math fonts
+    already draw raised and small: as a script it comes out tiny and high.
+
+        x'      msup(x, ′)            ->  mrow(x ′)            the prime on the base line
+        x'^2    msup(x, mrow(′ 2))    ->  msup(mrow(x ′), 2)
+        x'_0    msubsup(x, 0, ′)      ->  msubsup(x, 0, ′ at full size, lowered, no height)
+
+    x'_0 keeps the subscript under the prime, against the letter (TeX's q'_0), rather
+    than after it (q′ then ₀: the subscript would belong to the prime)."""
+    kids = list(el)
+    if el.tag == _NS + "msup" and len(kids) == 2:
+        base, sup = kids
+        if _is_prime(sup):
+            return _el("mrow", kids=[base, _prime_mo(sup.text)])
+        if sup.tag == _NS + "mrow" and len(sup) > 1 and _is_prime(sup[0]):
+            mark = sup[0]
+            sup.remove(mark)
+            return _el("msup", kids=[_el("mrow", kids=[base, _prime_mo(mark.text)]), sup])
+    elif el.tag == _NS + "msubsup" and len(kids) == 3 and _is_prime(kids[2]):
+        base, sub, sup = kids
+        raised = _el("mpadded", {"voffset": PRIME_DROP, "height": "0", "depth": "0", "scriptlevel": "0"},
+                     kids=[_prime_mo(sup.text)])
+        return _el("msubsup", kids=[base, sub, raised])
+    return None
+
+
+def _fix_tree(mathml: str) -> str:
+    """Structural fix-ups, on the element tree:
+
+    - primes (see `_fix_script`);
+    - ``\\vec``: latex2mathml stretches a full-size arrow over the letter; TeX's \\vec is a
+      small accent arrow, so: an accent, not stretchy, at 70%;
+    - ``\\underbrace`` / ``\\overbrace``: the brace is marked stretchy, explicitly.  (Chromium
+      lays a stretched brace out at the width of one unstretched glyph and clips its ink to
+      that box, so it came out "one term off"; the page's script gives each stretchy
+      under/over operator the width of its base, see deck.js ``fixBraces``.);
+    - ``|`` and ``\\|``: ordinary symbols in TeX (no space either side).  MathML Core gives a
+      bar in the middle of a row the infix form, with operator spacing: |q| = 1 got a wide
+      gap before the closing bar.  Bars from \\left| ... \\right| (stretchy fences) stay.
+    """
+    needs = any(c in mathml for c in ("&#x02032;", "&#x02033;", "&#x02034;", "&#x02192;", "&#x023DF;",
+                                      "&#x023DE;", "&#x23DF;", "&#x23DE;", "&#x0007C;", "&#x02016;"))
+    if not needs:
         return mathml
     root = ET.fromstring(mathml)
-    ns = f"{{{MATHML_NS}}}"
-
-    def prime(el) -> bool:
-        return el.tag in (ns + "mi", ns + "mo") and (el.text or "").strip() in _PRIMES and len(el) == 0
-
-    def mo(text):
-        e = ET.Element(ns + "mo", {"lspace": "0", "rspace": "0"})
-        e.text = text
-        return e
-
     changed = True
-    while changed:
+    while changed:  # scripts can nest (x'_0 inside x'^2): repeat until nothing changes
         changed = False
         for parent in root.iter():
             for idx, el in enumerate(list(parent)):
-                kids = list(el)
-                if el.tag == ns + "msup" and len(kids) == 2:
-                    base, sup = kids
-                    if prime(sup):  # x'  ->  <mrow>x ′</mrow>
-                        new = ET.Element(ns + "mrow")
-                        new.extend([base, mo(sup.text.strip())])
-                    elif sup.tag == ns + "mrow" and len(sup) > 1 and prime(sup[0]):  # x'^2
-                        inner = ET.Element(ns + "mrow")
-                        inner.extend([base, mo(sup[0].text.strip())])
-                        sup.remove(sup[0])
-                        new = ET.Element(ns + "msup")
-                        new.extend([inner, sup])
-                    else:
-                        continue
-                elif el.tag == ns + "msubsup" and len(kids) == 3 and prime(kids[2]):  # x'_0
-                    base, sub, sup = kids
-                    inner = ET.Element(ns + "mrow")
-                    inner.extend([base, mo(sup.text.strip())])
-                    new = ET.Element(ns + "msub")
-                    new.extend([inner, sub])
-                else:
-                    continue
-                new.tail = el.tail
-                parent[idx] = new
-                changed = True
+                new = _fix_script(el)
+                if new is not None:
+                    new.tail = el.tail
+                    parent[idx] = new
+                    changed = True
+    for el in root.iter():
+        kids = list(el)
+        if el.tag == _NS + "mover" and len(kids) == 2 and kids[1].tag == _NS + "mo" \
+                and kids[1].text == _VEC_ARROW and kids[1].get("stretchy") == "true":
+            el.set("accent", "true")
+            kids[1].set("stretchy", "false")
+            kids[1].set("mathsize", "70%")
+        if el.tag in (_NS + "munder", _NS + "mover") and len(kids) == 2 and kids[1].tag == _NS + "mo" \
+                and (kids[1].text or "").strip() in _BRACES:
+            kids[1].set("stretchy", "true")
+        if el.tag == _NS + "mo" and (el.text or "").strip() in _BARS and el.get("stretchy") != "true":
+            el.set("lspace", "0")
+            el.set("rspace", "0")
     return ET.tostring(root, encoding="unicode")
 
 
@@ -194,7 +240,7 @@ def to_mathml(latex: str, display: bool = False) -> str:
             msg = f"{words}{': ' + str(exc) if str(exc) else ''}"
         raise MathError(msg) from None
     _check_output(mathml)
-    mathml = _fix_primes(_fix_up(mathml))
+    mathml = _fix_tree(_fix_up(mathml))
     # Keep the source for copy/paste and screen readers.
     annotation = src.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
     return mathml.replace("<math ", f'<math data-latex="{_attr(annotation)}" ', 1)

@@ -78,15 +78,88 @@ def test_fixups_for_mathml_core():
     assert slash and slash[0].get("lspace") == "0" and slash[0].get("rspace") == "0"
 
 
+NS = f"{{{MATHML_NS}}}"
+
+
+def tag(el) -> str:
+    return el.tag.removeprefix(NS)
+
+
+def text(el) -> str:
+    return "".join(el.itertext()).strip()
+
+
 def test_primes_sit_on_the_base_line():
-    root = parse(to_mathml(r"q'_0 + \phi'^2 + a'"))
-    ns = f"{{{MATHML_NS}}}"
-    for tag in ("msup", "msubsup"):
-        for el in root.iter(ns + tag):
-            script = list(el)[-1]
-            assert (script.text or "") != "\u2032", "a prime left as a superscript"
-    primes = [el for el in root.iter(ns + "mo") if el.text == "\u2032"]
-    assert len(primes) == 3
+    """x' and x'^2: the prime is an operator on the base line, not a tiny superscript."""
+    root = parse(to_mathml(r"\phi'^2 + a'"))
+    for el in root.iter():
+        if tag(el) in ("msup", "msubsup"):
+            assert text(list(el)[-1]) != "\u2032", "a prime left as a superscript"
+    primes = [el for el in root.iter(NS + "mo") if el.text == "\u2032"]
+    assert len(primes) == 2
+    sup = next(root.iter(NS + "msup"))  # phi'^2: (phi ') squared
+    assert [tag(k) for k in sup] == ["mrow", "mrow"] and text(sup[0]) == "\u03d5\u2032" and text(sup[1]) == "2"
+
+
+@pytest.mark.parametrize("latex", [r"q'_0", r"q_0'", r"\hat{\mathbf{N}}_1'"])
+def test_a_primed_subscripted_letter_keeps_its_subscript(latex):
+    """q'_0 (slides 32-35, 57): the subscript belongs to the letter, under the prime (TeX's
+    q'_0), not to the prime -- msub(mrow(q ′), 0) drew q′ then ₀."""
+    root = parse(to_mathml(latex))
+    (el,) = [e for e in root.iter() if tag(e) in ("msub", "msup", "msubsup")]
+    assert tag(el) == "msubsup"
+    base, sub, sup = list(el)
+    assert "\u2032" not in text(base) and text(sub) in ("0", "1")
+    assert text(sup) == "\u2032"
+    # the prime at full size in a box of no height: the row is no taller than q_0's
+    assert tag(sup) == "mpadded" and sup.get("scriptlevel") == "0"
+    assert sup.get("height") == "0" and sup.get("depth") == "0" and sup.get("voffset", "").startswith("-")
+
+
+def test_vec_is_a_small_accent_arrow():
+    """\\vec (slides 35-38, 44, 48, 65): latex2mathml stretches a full-size arrow over the
+    letter; TeX's is a small accent."""
+    root = parse(to_mathml(r"\vec{\mathbf{q}} \cdot \vec{p}"))
+    overs = list(root.iter(NS + "mover"))
+    assert len(overs) == 2
+    for m in overs:
+        base, arrow = list(m)
+        assert m.get("accent") == "true" and arrow.text == "\u2192"
+        assert arrow.get("stretchy") == "false"
+        assert float(arrow.get("mathsize").rstrip("%")) < 100
+    # \overrightarrow is meant to stretch: left alone
+    (m,) = parse(to_mathml(r"\overrightarrow{AB}")).iter(NS + "mover")
+    assert m.get("accent") is None and list(m)[1].get("mathsize") is None
+
+
+def test_underbraces_cover_their_terms_and_stretch():
+    """Slide 71: each brace sits under exactly its own terms, with its label under it, and is
+    marked stretchy (the page's script then sizes it to its base, see the browser test)."""
+    root = parse(to_mathml(r"\eta = \operatorname{diag}(\underbrace{+1, \dots, +1}_{p}, "
+                           r"\underbrace{-1, \dots, -1}_{q})"))
+    braces = [m for m in root.iter(NS + "munder") if tag(list(m)[1]) == "mo" and list(m)[1].text == "\u23df"]
+    assert len(braces) == 2
+    outer = [m for m in root.iter(NS + "munder") if list(m)[0] in braces]
+    assert [text(list(m)[1]) for m in outer] == ["p", "q"]
+    assert [text(list(m)[0]) for m in braces] == ["+1,\u2026,+1", "\u22121,\u2026,\u22121"]
+    assert all(list(m)[1].get("stretchy") == "true" for m in braces)
+    (over,) = [m for m in parse(to_mathml(r"\overbrace{a+b}^{n}")).iter(NS + "mover") if tag(list(m)[1]) == "mo"]
+    assert list(over)[1].text == "\u23de" and list(over)[1].get("stretchy") == "true"
+
+
+def test_bars_are_ordinary_symbols():
+    """|q| = 1 (slides 44, 57, 59): in TeX a bar is an ordinary symbol; MathML Core gave the
+    closing bar, in the middle of the row, the spacing of an infix operator."""
+    root = parse(to_mathml(r"|q| = 1, \quad \|x\| \le |\vec{\mathbf{q}}|"))
+    bars = [el for el in root.iter(NS + "mo") if el.text in ("|", "\u2016")]
+    assert len(bars) == 6
+    assert all(b.get("lspace") == "0" and b.get("rspace") == "0" for b in bars)
+    eq = [el for el in root.iter(NS + "mo") if el.text == "="]
+    assert eq and eq[0].get("lspace") is None  # the relation keeps its spacing
+    fence = [el for el in parse(to_mathml(r"\left| x \right|")).iter(NS + "mo")]
+    assert all(f.get("stretchy") == "true" and f.get("lspace") is None for f in fence)
+    (mid,) = parse(to_mathml(r"a \mid b")).iter(NS + "mo")
+    assert mid.get("lspace") is None  # \mid is a relation: spaced
 
 
 def test_every_formula_in_the_slides_converts():
