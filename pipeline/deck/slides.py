@@ -14,6 +14,9 @@ The syntax is documented in pipeline/deck/README.md.  In short:
     ![caption](part1/frames_2d)        a figure; all its steps become steps of the slide
     ![caption](part1/frames_2d#2)      one step (1-based); #1-3 a range; #1,3 a list
     ![caption](part1/belt_trick){video}  the steps as a looping video
+    ::: notes                          speaker notes (paragraphs, bullets, inline markup and $math$),
+    What to say here.                  shown in the presenter view only, up to a line `:::`
+    :::
     <!-- a comment, may span lines -->
 
 This module only reads text; figure ids, steps and LaTeX are checked by the builder, which
@@ -34,6 +37,8 @@ _ATTRS = re.compile(r"\s*\{([^{}]*)\}\s*$")
 _FIGURE = re.compile(r"^!\[(?P<cap>(?:[^\]\\]|\\.)*)\]\((?P<ref>[^)]*)\)\s*(?:\{(?P<opts>[^{}]*)\})?\s*$")
 _ITEM = re.compile(r"^(?P<indent> *)(?P<marker>[-*+]|\d{1,3}[.)])\s+(?P<text>.*)$")
 _REF = re.compile(r"^(?P<id>[^#\s]+)(?:#(?P<steps>[^\s]*))?$")
+_NOTES_OPEN = re.compile(r"^:::\s*\{?\s*\.?notes\s*\}?\s*$")  # ::: notes (also pandoc's ::: {.notes})
+_FENCE_CLOSE = re.compile(r"^:::\s*$")
 
 
 @dataclass
@@ -143,6 +148,14 @@ class FigureRef:
 
 
 @dataclass
+class Notes:
+    """Speaker notes: shown in the presenter view, never on the slide or in print."""
+
+    blocks: list  # Paragraph and ListBlock (one level of bullets or numbers)
+    line: int
+
+
+@dataclass
 class Slide:
     kind: str  # "title", "divider" or "slide"
     title: Text
@@ -152,6 +165,7 @@ class Slide:
     layout: str | None = None
     blocks: list = field(default_factory=list)
     lines: list[str] = field(default_factory=list)  # title block: author, venue, ...
+    notes: list[Notes] = field(default_factory=list)
 
     @property
     def figures(self) -> list[FigureRef]:
@@ -201,6 +215,7 @@ def parse_file(path: Path, problems: list[Problem]) -> PartFile:
     lines = strip_comments(path.read_text(encoding="utf-8")).split("\n")
     slides: list[Slide] = []
     title_lines: list[tuple[int, str]] = []
+    title_notes: list[Notes] = []
     cur: Slide | None = None
 
     def problem(line: int, text: str, message: str) -> None:
@@ -235,6 +250,28 @@ def parse_file(path: Path, problems: list[Problem]) -> PartFile:
         indent = len(raw) - len(raw.lstrip(" "))
         if raw.startswith("%") and cur is None and not slides:
             title_lines.append((ln, raw[1:].strip()))
+            continue
+        if _NOTES_OPEN.match(stripped):
+            close_blocks()
+            body, start = [], ln
+            while i < len(lines) and not _FENCE_CLOSE.match(lines[i].strip()) and not _HEADING.match(lines[i]):
+                body.append((i + 1, lines[i].rstrip()))
+                i += 1
+            if i >= len(lines) or not _FENCE_CLOSE.match(lines[i].strip()):
+                problem(start, raw, "speaker notes opened with '::: notes' are never closed (end them with ':::')")
+                continue
+            i += 1  # the closing :::
+            notes = Notes(_note_blocks(body), start)
+            if cur is not None:
+                cur.notes.append(notes)
+            elif title_lines:  # under the '%' title block: the title slide's notes
+                title_notes.append(notes)
+            else:
+                problem(start, raw, "speaker notes go under the '%' title block or a '# ' / '## ' heading")
+            blank = True
+            continue
+        if stripped.startswith(":::"):
+            problem(ln, raw, "unknown ':::' block; speaker notes are '::: notes' ... ':::'")
             continue
         h = _HEADING.match(raw)
         if h:
@@ -384,6 +421,7 @@ def parse_file(path: Path, problems: list[Problem]) -> PartFile:
                     t.blocks.append(fig)
             else:
                 t.lines.append(text)
+        t.notes = title_notes
         slides.insert(0, t)
     if not any(s.kind == "divider" for s in slides):
         problems.append(Problem(path, 1, "", "", "no '# ' divider heading: the part has no title"))
@@ -392,6 +430,37 @@ def parse_file(path: Path, problems: list[Problem]) -> PartFile:
         if s.kind == "slide" and not s.blocks and not reported:
             problems.append(Problem(path, s.line, s.title.text, "", "the slide is empty"))
     return PartFile(path, part, slides)
+
+
+def _note_blocks(body: list[tuple[int, str]]) -> list:
+    """The inside of a '::: notes' block: paragraphs (blank lines separate them) and one level
+    of '- ' / '1. ' items; an indented line right under an item continues it."""
+    blocks: list = []
+    para: Text | None = None
+    after_blank = False
+    for ln, raw in body:
+        stripped = raw.strip()
+        if not stripped:
+            para, after_blank = None, True
+            continue
+        m = _ITEM.match(raw)
+        last = blocks[-1] if blocks else None
+        if m:
+            ordered = m.group("marker")[0].isdigit()
+            if not (isinstance(last, ListBlock) and last.ordered == ordered):
+                last = ListBlock(ordered)
+                blocks.append(last)
+            last.items.append(Item(Text(m.group("text").strip(), [(0, ln)])))
+            para = None
+        elif isinstance(last, ListBlock) and raw.startswith(" ") and not after_blank:
+            last.items[-1].text.append(stripped, ln)
+        elif para is None:
+            para = Text(stripped, [(0, ln)])
+            blocks.append(Paragraph(para))
+        else:
+            para.append(stripped, ln)
+        after_blank = False
+    return blocks
 
 
 def _parse_figure(line: str, ln: int, problem) -> FigureRef | None:

@@ -195,3 +195,60 @@ def test_parse_dir_orders_parts_and_rejects_two_title_blocks(tmp_path):
         parse_dir(tmp_path, [5])
     with pytest.raises(DeckError, match="no slide files"):
         parse_dir(tmp_path / "nowhere")
+
+
+def test_speaker_notes(tmp_path):
+    pf, problems = parse(tmp_path, """\
+% Deck
+% Author
+
+::: notes
+Welcome everyone.
+:::
+
+# Part
+
+::: {.notes}
+For the divider.
+:::
+
+## A slide
+Visible text.
+
+::: notes
+First paragraph
+goes on.
+
+- a point
+  continued
+- another
+1. numbered
+
+Last words with $q'_0$.
+:::
+More visible text.
+""")
+    assert problems == []
+    title, divider, slide = pf.slides
+    assert [type(b).__name__ for b in slide.blocks] == ["Paragraph", "Paragraph"]
+    assert [b.text.text for b in slide.blocks] == ["Visible text.", "More visible text."]
+    assert title.notes[0].blocks[0].text.text == "Welcome everyone." and title.notes[0].line == 4
+    assert divider.notes[0].blocks[0].text.text == "For the divider."
+    (notes,) = slide.notes
+    kinds = [type(b).__name__ for b in notes.blocks]
+    assert kinds == ["Paragraph", "ListBlock", "ListBlock", "Paragraph"]
+    para, bullets, numbers, last = notes.blocks
+    assert para.text.text == "First paragraph goes on." and para.text.line_at(len("First paragraph ")) == 19
+    assert [i.text.text for i in bullets.items] == ["a point continued", "another"] and not bullets.ordered
+    assert numbers.ordered and numbers.items[0].text.text == "numbered"
+    assert last.text.text == "Last words with $q'_0$."
+
+
+@pytest.mark.parametrize("text, line, message", [
+    ("# P\n## S\nx\n::: notes\nnever closed\n## T\ny\n", 4, "never closed"),
+    ("# P\n## S\nx\n::: warning\nhm\n:::\n", 4, "unknown ':::' block"),
+    ("::: notes\nbefore anything\n:::\n# P\n## S\nx\n", 1, "speaker notes go under"),
+])
+def test_bad_speaker_notes(tmp_path, text, line, message):
+    _, problems = parse(tmp_path, text)
+    assert problems and problems[0].line == line and message in problems[0].message, problems
