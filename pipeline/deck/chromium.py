@@ -55,6 +55,8 @@ _KEYS = {  # key -> (code, windowsVirtualKeyCode)
     "ArrowRight": ("ArrowRight", 39), "ArrowLeft": ("ArrowLeft", 37), "ArrowUp": ("ArrowUp", 38),
     "ArrowDown": ("ArrowDown", 40), " ": ("Space", 32), "PageDown": ("PageDown", 34),
     "PageUp": ("PageUp", 33), "Home": ("Home", 36), "End": ("End", 35), "Enter": ("Enter", 13),
+    "Escape": ("Escape", 27), "Backspace": ("Backspace", 8), "Tab": ("Tab", 9), "?": ("Slash", 191),
+    ".": ("Period", 190),
 }
 
 
@@ -206,25 +208,59 @@ class Browser:
                     return self._events.pop(i)
             self._events.append(self._read(deadline))
 
-    def open(self, target: Path | str, width: int = 1280, height: int = 720) -> Page:
-        """A new tab showing `target` (a file path or URL) in a width x height viewport, loaded."""
+    def open(self, target: Path | str, width: int = 1280, height: int = 720, *, mobile: bool = False,
+             query: str = "", fragment: str = "") -> Page:
+        """A new tab showing `target` (a file path or URL) in a width x height viewport, loaded.
+
+        mobile: emulate a phone (a mobile viewport and a touch screen).  query / fragment:
+        added to a file path's URL (``query="presenter"``, ``fragment="12.3"``)."""
         url = target if isinstance(target, str) and "://" in target else Path(target).resolve().as_uri()
+        if query:
+            url += "?" + query.lstrip("?")
+        if fragment:
+            url += "#" + fragment.lstrip("#")
         tid = self.send("Target.createTarget", {"url": "about:blank"})["targetId"]
-        sid = self.send("Target.attachToTarget", {"targetId": tid, "flatten": True})["sessionId"]
+        page = self.attach(tid)
+        page.set_viewport(width, height, mobile=mobile)
+        page.goto(url)
+        return page
+
+    def attach(self, target_id: str) -> Page:
+        """A Page for an existing tab or window (e.g. one the page opened with window.open)."""
+        sid = self.send("Target.attachToTarget", {"targetId": target_id, "flatten": True})["sessionId"]
         page = Page(self, sid)
+        page.target_id = target_id
         page.send("Page.enable")
         page.send("Runtime.enable")
         page.send("Network.enable")  # so page.requests() can list what the page loaded
-        page.send("Emulation.setDeviceMetricsOverride",
-                  {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": False})
-        page.goto(url)
         return page
+
+    def targets(self) -> list[dict]:
+        """The open pages: dicts with targetId, url, openerId, ..."""
+        return [t for t in self.send("Target.getTargets")["targetInfos"] if t.get("type") == "page"]
 
 
 class Page:
     def __init__(self, browser: Browser, session: str):
         self.browser = browser
         self.session = session
+        self.target_id = ""
+
+    def set_viewport(self, width: int, height: int, mobile: bool = False) -> None:
+        """Emulate a width x height CSS-pixel window; mobile: a phone's viewport and touch screen."""
+        self.send("Emulation.setDeviceMetricsOverride",
+                  {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": mobile})
+        self.send("Emulation.setTouchEmulationEnabled", {"enabled": mobile, "maxTouchPoints": 5 if mobile else 1})
+
+    def frame(self) -> None:
+        """Wait until the page has laid out and painted twice (after a change); at most 0.2 s,
+        since a tab in the background gets no animation frames."""
+        self.eval("new Promise(r => { requestAnimationFrame(() => requestAnimationFrame(r)); setTimeout(r, 200); })")
+
+    def front(self) -> Page:
+        """Make this the foreground tab (a background tab is not painted)."""
+        self.send("Page.bringToFront")
+        return self
 
     def send(self, method: str, params: dict | None = None, timeout: float | None = None) -> dict:
         return self.browser.send(method, params, self.session, timeout)
@@ -266,14 +302,36 @@ class Page:
         code, vk = _KEYS.get(key, (key, ord(key.upper()[0])))
         base = {"key": key, "code": code, "windowsVirtualKeyCode": vk, "nativeVirtualKeyCode": vk,
                 "modifiers": 8 if shift else 0}
-        text = {"text": key} if len(key) == 1 else {}
+        text = {"text": key} if len(key) == 1 else {"text": "\r"} if key == "Enter" else {}
         self.send("Input.dispatchKeyEvent", {"type": "keyDown", **base, **text})
         self.send("Input.dispatchKeyEvent", {"type": "keyUp", **base})
 
-    def screenshot(self, path: Path | str) -> Path:
-        data = self.send("Page.captureScreenshot", {"format": "png"})["data"]
+    def click(self, x: float, y: float) -> None:
+        """A left click at (x, y) CSS pixels of the viewport, as the mouse would."""
+        for kind in ("mousePressed", "mouseReleased"):
+            self.send("Input.dispatchMouseEvent", {"type": kind, "x": x, "y": y, "button": "left", "clickCount": 1})
+
+    def swipe(self, x0: float, y0: float, x1: float, y1: float, steps: int = 6) -> None:
+        """A one-finger swipe from (x0, y0) to (x1, y1) on the touch screen."""
+        self.send("Input.dispatchTouchEvent", {"type": "touchStart", "touchPoints": [{"x": x0, "y": y0}]})
+        for i in range(1, steps + 1):
+            f = i / steps
+            self.send("Input.dispatchTouchEvent", {"type": "touchMove",
+                                                   "touchPoints": [{"x": x0 + f * (x1 - x0), "y": y0 + f * (y1 - y0)}]})
+        self.send("Input.dispatchTouchEvent", {"type": "touchEnd", "touchPoints": []})
+
+    def screenshot(self, path: Path | str | None = None, clip: tuple[float, float, float, float] | None = None):
+        """A PNG of the viewport (or of clip = (x, y, width, height) in CSS pixels); written to
+        `path` when given (returns the path), else returned as bytes."""
+        params: dict = {"format": "png"}
+        if clip is not None:
+            x, y, w, h = clip
+            params["clip"] = {"x": x, "y": y, "width": w, "height": h, "scale": 1}
+        data = base64.b64decode(self.send("Page.captureScreenshot", params)["data"])
+        if path is None:
+            return data
         path = Path(path)
-        path.write_bytes(base64.b64decode(data))
+        path.write_bytes(data)
         return path
 
     def print_pdf(self, path: Path | str) -> Path:
@@ -294,3 +352,49 @@ class Page:
                     break
             self.send("IO.close", {"handle": handle})
         return path
+
+
+def print_deck(index: Path | str, pdf: Path | str, handout: bool = False, timeout: float = 60.0) -> int:
+    """Print a built deck (its index.html) to `pdf` at 1280x720 px a page; returns the number
+    of pages the page itself announces (meta deck:slides, or deck:handout-pages for the
+    handout: index.html?handout, every step of every multi-step figure on a page of its own).
+
+    >>> print_deck("figures/deck/index.html", "figures/deck/deck-handout.pdf", handout=True)  # doctest: +SKIP
+    96
+    """
+    with Browser() as b:
+        page = b.open(index, 1280, 720, query="handout" if handout else "")
+        page.wait_for("window.deck && window.deck.ready", timeout=timeout)
+        page.wait_for("Array.prototype.every.call(document.images, i => i.complete)", timeout=timeout)
+        name = "deck:handout-pages" if handout else "deck:slides"
+        expected = int(page.eval(f"document.querySelector('meta[name=\"{name}\"]').content"))
+        page.print_pdf(pdf)
+    return expected
+
+
+def main(argv: list[str] | None = None) -> int:
+    """python -m pipeline.deck.chromium handout [figures/deck]: the handout PDF of a built deck."""
+    import argparse
+    import re
+
+    ap = argparse.ArgumentParser(prog="python -m pipeline.deck.chromium", description=main.__doc__)
+    ap.add_argument("what", choices=["handout", "pdf"], help="handout: every step a page; pdf: a page per slide")
+    ap.add_argument("deck", nargs="?", default="figures/deck", help="the built deck's folder (default figures/deck)")
+    ap.add_argument("-o", "--out", help="the PDF (default <deck>/deck-handout.pdf or <deck>/deck.pdf)")
+    args = ap.parse_args(argv)
+    folder = Path(args.deck)
+    index = folder / "index.html"
+    if not index.exists():
+        ap.error(f"no deck at {folder} (build one with `make deck`)")
+    out = Path(args.out or folder / ("deck-handout.pdf" if args.what == "handout" else "deck.pdf"))
+    expected = print_deck(index, out, handout=args.what == "handout")
+    pages = len(re.findall(rb"/Type\s*/Page(?![a-zA-Z])", out.read_bytes()))
+    print(f"{out}: {pages} pages")
+    if pages != expected:
+        print(f"error: {pages} pages for the {expected} the deck announces (a slide overflowed its page?)")
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

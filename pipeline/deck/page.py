@@ -55,6 +55,52 @@ def part_accents() -> dict[int, str]:
     return {1: _srgb_hex(palette.T), 2: _srgb_hex(palette.N), 3: _srgb_hex(palette.B), 4: _srgb_hex(palette.OPTIMAL)}
 
 
+PAGE_BG = "#fbfaf7"  # --bg in deck.css
+TEXT_CONTRAST = 4.5  # WCAG AA for normal text
+
+
+def _luminance(hex_colour: str) -> float:
+    """WCAG relative luminance of an sRGB colour '#rrggbb'."""
+    def lin(c: float) -> float:
+        return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
+
+    r, g, b = (int(hex_colour[i:i + 2], 16) / 255 for i in (1, 3, 5))
+    return 0.2126 * lin(r) + 0.7152 * lin(g) + 0.0722 * lin(b)
+
+
+def contrast(a: str, b: str) -> float:
+    """WCAG contrast ratio of two sRGB colours, 1 .. 21."""
+    la, lb = sorted((_luminance(a), _luminance(b)), reverse=True)
+    return (la + 0.05) / (lb + 0.05)
+
+
+def text_accent(accent: str, bg: str = PAGE_BG, target: float = TEXT_CONTRAST) -> str:
+    """The accent as a text colour: the accent itself when it reads at `target` contrast on
+    `bg`, otherwise mixed with black just enough (same hue).  Bars and dots keep the accent."""
+    r, g, b = (int(accent[i:i + 2], 16) for i in (1, 3, 5))
+    for k in range(101):
+        f = 1 - k / 100
+        c = "#" + "".join(f"{round(v * f):02x}" for v in (r, g, b))
+        if contrast(c, bg) >= target + 0.05:  # a margin over the threshold for rounding
+            return c
+    return "#000000"
+
+
+def hero_crop(height: int) -> tuple[float, float]:
+    """(top, bottom): the shares of a rendered image's height taken by its title and its
+    caption, from the overlay's own sizes (pipeline/render/labels.py): a line of text
+    with its descender and halo is up to about 1.4 font sizes tall; labels keep clear of
+    the title, so cropping no further keeps them whole.  The title slide shows the picture between them: no figure
+    title, no "(3/3)" step counter, no caption."""
+    from pipeline.render import labels
+
+    h = max(int(height), 1)
+    title = max(labels.TITLE_MIN_PX, labels.TITLE_HEIGHT * h)
+    caption = max(labels.CAPTION_MIN_PX, labels.CAPTION_HEIGHT * h)
+    pad = labels.MARGIN * h
+    return (pad + 1.45 * title) / h, (pad + 1.45 * caption) / h
+
+
 def _tint(hex_colour: str, amount: float = 0.9) -> str:
     r, g, b = (int(hex_colour[i:i + 2], 16) for i in (1, 3, 5))
     mix = [round(c + (255 - c) * amount) for c in (r, g, b)]
@@ -77,13 +123,16 @@ class PageStats:
     equations: int = 0
     images: int = 0
     videos: int = 0
+    notes: int = 0  # slides with speaker notes
+    handout_pages: int = 0  # pages of the handout PDF (index.html?handout): one per step of every slide
     problems: list[Problem] = field(default_factory=list)
 
 
 class _Renderer:
-    def __init__(self, resolve, stats: PageStats):
+    def __init__(self, resolve, stats: PageStats, image_height: int = 1080):
         self.resolve = resolve
         self.stats = stats
+        self.image_height = image_height
         self.slide: Slide | None = None
 
     def problem(self, line: int, text: str, message: str) -> None:
@@ -131,8 +180,9 @@ class _Renderer:
                 buf.append(c)
                 i += 1
         out = html.escape("".join(buf), quote=False)
-        # keep a formula and the punctuation after it on one line
-        out = re.sub(r"(\x00\d+\x00)([.,;:!?)]+)", r'<span class="nw">\1\2</span>', out)
+        # keep a formula and the brackets and punctuation around it on one line: "($2\pi$)."
+        out = re.sub(r"([(\[]?)(\x00\d+\x00)([.,;:!?)\]]*)",
+                     lambda m: f'<span class="nw">{m.group(0)}</span>' if m.group(1) or m.group(3) else m.group(0), out)
         out = re.sub(r"\*\*(?=\S)(.+?)(?<=\S)\*\*", r"<strong>\1</strong>", out)
         out = re.sub(r"\*(?=\S)(.+?)(?<=\S)\*", r"<em>\1</em>", out)
         return re.sub(r"\x00(\d+)\x00", lambda m: keep[int(m.group(1))], out)
@@ -156,8 +206,19 @@ class _Renderer:
             inner = "".join(f"<p>{self.inline(p)}</p>" for p in b.paragraphs if p.text)
             return f"<blockquote>{inner}</blockquote>"
         if isinstance(b, Equation):
-            return f'<div class="eq">{self.math(b.latex, True, b.line, "$$" + b.latex + "$$")}</div>'
+            shown = "$$" + b.latex + "$$"
+            pieces = split_display(b.latex)
+            if len(pieces) == 1:
+                return f'<div class="eq">{self.math(b.latex, True, b.line, shown)}</div>'
+            inner = "".join(f'<span class="eqp">{self.math(x, True, b.line, shown)}</span>' for x in pieces)
+            return f'<div class="eq split">{inner}</div>'
         raise TypeError(type(b).__name__)
+
+    def notes(self, s: Slide) -> str:
+        if not s.notes:
+            return ""
+        inner = "".join(self.block(b) for n in s.notes for b in n.blocks)
+        return f'<aside class="notes">{inner}</aside>'
 
     def list(self, lb: ListBlock) -> str:
         tag = "ol" if lb.ordered else "ul"
@@ -182,7 +243,11 @@ class _Renderer:
             frames.append(f'<video src="{_url(view.video)}" poster="{_url(last)}" muted loop playsinline '
                           f'preload="auto" aria-label="{alt}"></video>')
             frames.append(f'<img class="poster" src="{_url(last)}" alt="{alt}">')
-            steps_attr, dots = 1, ""
+            steps_attr = 1
+            dots = ('<div class="vctl"><button type="button" class="vplay" aria-label="Pause" title="Pause / play (k)">'
+                    '</button><input class="vseek" type="range" min="0" max="1000" step="1" value="0" '
+                    'aria-label="Position in the video"><span class="vtime">0:00</span>'
+                    '<button type="button" class="vzoom" aria-label="Enlarge" title="Enlarge (z)"></button></div>')
         else:
             for k, src in enumerate(view.steps):
                 cls = "step" + (" on" if k == 0 else "") + (" last" if k == n - 1 else "")
@@ -191,7 +256,8 @@ class _Renderer:
             steps_attr = n
             dots = f'<div class="dots">{"<i></i>" * n}</div>' if n > 1 else ""
         caption = f"<figcaption>{cap}</figcaption>" if cap else ""
-        return (f'<figure class="fig" data-figure="{html.escape(f.fig_id)}" data-steps="{steps_attr}">'
+        return (f'<figure class="fig" data-figure="{html.escape(f.fig_id)}" data-steps="{steps_attr}" '
+                f'title="Click to enlarge">'
                 f'<div class="box"><div class="frames" data-aspect="{view.aspect:.5f}">{"".join(frames)}</div></div>'
                 f"{caption}{dots}</figure>")
 
@@ -230,6 +296,43 @@ class _Renderer:
                 body += f'<div class="figs">{fig_html}</div>'
         head = f"<header><h2>{self.inline(s.title)}</h2></header>"
         return f'{head}<div class="body">{body}</div>', steps, layout
+
+
+def split_display(latex: str) -> list[str]:
+    """A display equation cut at its top-level ``\\qquad`` gaps (outside braces, environments
+    and \\left ... \\right): the pieces sit side by side while they fit and wrap onto the next
+    line when the column is too narrow, so one wide line does not shrink the whole slide.
+
+    >>> split_display(r"a = b, \\qquad c = \\frac{1}{2}")
+    ['a = b,', 'c = \\frac{1}{2}']
+    """
+    pieces, depth, start, i = [], 0, 0, 0
+    n = len(latex)
+    while i < n:
+        c = latex[i]
+        if c == "\\":
+            m = re.match(r"\\([A-Za-z]+)", latex[i:])
+            if not m:
+                i += 2
+                continue
+            word = m.group(1)
+            if word in ("begin", "left"):
+                depth += 1
+            elif word in ("end", "right"):
+                depth -= 1
+            elif word == "qquad" and depth == 0:
+                pieces.append(latex[start:i])
+                start = i + 6
+            i += len(m.group(0))
+            continue
+        if c == "{":
+            depth += 1
+        elif c == "}":
+            depth -= 1
+        i += 1
+    pieces.append(latex[start:])
+    pieces = [x.strip() for x in pieces]
+    return [x for x in pieces if x] or [latex]
 
 
 def auto_layout(s: Slide) -> str:
@@ -285,7 +388,7 @@ def _asset(name: str) -> str:
 def render_page(parts, resolve, preset: str = "", generator: str = "") -> tuple[str, PageStats]:
     """The whole deck as one HTML string; problems (bad LaTeX, bad inline syntax) in stats."""
     stats = PageStats()
-    r = _Renderer(resolve, stats)
+    r = _Renderer(resolve, stats, _image_height(preset))
     accents = part_accents()
     slides: list[Slide] = [s for pf in parts for s in pf.slides]
     total = len(slides)
@@ -294,7 +397,7 @@ def render_page(parts, resolve, preset: str = "", generator: str = "") -> tuple[
     for n, s in enumerate(slides, start=1):
         r.slide = s
         accent = accents.get(s.part, "#2b6cd4")
-        style = f"--accent:{accent};--tint:{_tint(accent)}"
+        style = f"--accent:{accent};--accent-ink:{text_accent(accent)};--tint:{_tint(accent)}"
         part_name = dividers.get(s.part).title.text if dividers.get(s.part) else ""
         steps = 1
         if s.kind == "title":
@@ -315,13 +418,18 @@ def render_page(parts, resolve, preset: str = "", generator: str = "") -> tuple[
             cls = f"layout-{layout}"
         footer = f'<footer><span>{footer_left}</span><span class="num">{n} / {total}</span></footer>'
         src = html.escape(f"{s.file.name}:{s.line}")
+        notes = r.notes(s)
+        stats.notes += bool(notes)
+        stats.handout_pages += steps
         sections.append(f'<section class="slide {cls}" id="slide-{n}" data-n="{n}" data-steps="{steps}" '
-                        f'data-part="{s.part}" data-src="{src}" style="{style}">{inner}{footer}</section>')
+                        f'data-part="{s.part}" data-src="{src}" style="{style}">{inner}{footer}{notes}</section>')
     stats.slides = total
     title = html.escape(DECK_TITLE)
     meta = (f'<meta name="deck:slides" content="{total}"><meta name="deck:equations" content="{stats.equations}">'
             f'<meta name="deck:images" content="{stats.images}"><meta name="deck:videos" content="{stats.videos}">'
-            f'<meta name="deck:preset" content="{html.escape(preset)}">')
+            f'<meta name="deck:preset" content="{html.escape(preset)}">'
+            f'<meta name="deck:notes" content="{stats.notes}">'
+            f'<meta name="deck:handout-pages" content="{stats.handout_pages}">')
     page = (
         '<!doctype html>\n<html lang="en"><head><meta charset="utf-8">'
         '<meta name="viewport" content="width=device-width, initial-scale=1">'
@@ -333,6 +441,18 @@ def render_page(parts, resolve, preset: str = "", generator: str = "") -> tuple[
     return page, stats
 
 
+def _image_height(preset: str) -> int:
+    """Pixel height of the preset's images (the hero crop depends on it); 1080 if unknown."""
+    if not preset:
+        return 1080
+    try:
+        from pipeline.render import get_preset
+
+        return int(get_preset(preset).height)
+    except (ValueError, KeyError, ImportError):
+        return 1080
+
+
 def _plain(s: str) -> str:
     return re.sub(r"\$[^$]*\$|[*`\\]", "", s).strip()
 
@@ -342,7 +462,8 @@ def _title_slide(r: _Renderer, s: Slide, parts, dividers, accents) -> str:
     who = f'<p class="who">{lines[0]}</p>' if lines else ""
     rest = "".join(f'<p class="line">{x}</p>' for x in lines[1:])
     plan = "".join(
-        f'<div style="--c:{accents.get(p, "#555")}"><b>Part {roman(p)}</b>{r.inline(d.title)}</div>'
+        f'<div style="--c:{accents.get(p, "#555")};--c-ink:{text_accent(accents.get(p, "#555"))}">'
+        f'<b>Part {roman(p)}</b>{r.inline(d.title)}</div>'
         for p, d in sorted(dividers.items()) if d is not None
     )
     bands = "".join(f'<i style="background:{accents.get(p, "#555")}"></i>' for p in sorted(dividers))
@@ -351,6 +472,10 @@ def _title_slide(r: _Renderer, s: Slide, parts, dividers, accents) -> str:
         view = r.resolve(f)
         if view:
             r.stats.images += 1
-            hero = f'<div class="hero"><img src="{_url(view.steps[-1])}" alt="{html.escape(view.title)}"></div>'
+            top, bottom = hero_crop(r.image_height)
+            # the window shows the picture between the figure's title band and its caption band
+            window = view.aspect / (1 - top - bottom)
+            hero = (f'<div class="hero" style="aspect-ratio:{window:.4f}"><img src="{_url(view.steps[-1])}" '
+                    f'alt="{html.escape(view.title)}" style="margin-top:{-100 * top / view.aspect:.3f}%"></div>')
     return (f'<div class="inner"><div class="bands">{bands}</div><h1>{r.inline(s.title)}</h1>{who}{rest}'
             f'<div class="plan">{plan}</div>{hero}</div>')

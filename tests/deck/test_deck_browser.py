@@ -1,22 +1,49 @@
-"""The Part I deck in a real browser (headless Chromium) and its PDF.
+"""The deck in a real browser (headless Chromium), its PDF and its handout.
 
-Builds the deck from the real scenes/part1.md with the cheap `ci` figures into a temporary
-folder, prints the PDF, then opens index.html from file:// and checks what a viewer would see:
-every image and video loaded, every equation rendered as MathML, keys move through steps and
-slides, slide numbers, 16:9, nothing fetched from the network.
+Builds a deck with the cheap `ci` figures into a temporary folder: the real scenes/part1.md,
+and as "Part II" four real slides of Parts II-IV (their figures swapped for a Part I one, so
+nothing else renders) that carry the constructs issue 20 found broken: the wide equations
+of slides 46 and 64, the |q| = 1 and q'_0 of slide 57, the underbraces of slide 71.  Then it
+opens index.html from file:// and checks what a viewer sees at 1920x1080, 1280x720 and on a
+390x844 phone: every image and video loaded, equations laid out as MathML, keys, swipes,
+video controls, enlarged figures, the overview, go-to, help, blackout, the progress bar, and
+the presenter view kept in step with the deck in a second tab.
 
 On CI (CI set) a missing Chromium fails this test; locally it is skipped with the install hint.
 """
 
 from __future__ import annotations
 
+import io
 import os
+import re
+import time
+from pathlib import Path
 
 import pytest
 
 from pipeline.deck.chromium import INSTALL_HINT, Browser, find_chromium
+from pipeline.deck.page import contrast
 
-SHOTS = ("title", "equations", "multistep", "video")
+ROOT = Path(__file__).resolve().parents[2]
+SCENES = ROOT / "scenes"
+BORROWED = [  # (file, slide title): the slides of the real deck where the defects were seen
+    ("part2.md", "Pairs of frames"),  # slide 46: a wide slerp equation beside a figure
+    ("part3.md", "The quaternion Frenet equations"),  # slide 57: q_0', |q| = 1
+    ("part3.md", "Closing the frame at least cost"),  # slide 64: three formulas on one line
+    ("part4.md", "The Clifford algebra Cl(p, q)"),  # slide 71: two underbraces
+]
+STAND_IN = "![](part1/frames_2d#1)"
+SIZES = {"1920x1080": (1920, 1080, False), "1280x720": (1280, 720, False), "phone": (390, 844, True)}
+
+
+def borrowed_slide(file: str, title: str) -> str:
+    """The Markdown of one real slide, its figures replaced by a cheap Part I figure."""
+    text = (SCENES / file).read_text(encoding="utf-8")
+    m = re.search(rf"^## {re.escape(title)}\s*$(.*?)(?=^## |\Z)", text, flags=re.M | re.S)
+    assert m, f"slide {title!r} is no longer in scenes/{file}"
+    body = re.sub(r"^!\[[^\]]*\]\([^)]*\)(\{[^}]*\})?\s*$", STAND_IN, m.group(1), flags=re.M)
+    return f"## {title}\n{body.rstrip()}\n\n"
 
 
 @pytest.fixture(scope="module")
@@ -34,18 +61,53 @@ def chromium():
 def deck(chromium, tmp_path_factory):
     from pipeline.deck import build_deck
 
+    slides = tmp_path_factory.mktemp("slides")
+    (slides / "part1.md").write_text((SCENES / "part1.md").read_text(encoding="utf-8"), encoding="utf-8")
+    borrowed = "".join(borrowed_slide(f, t) for f, t in BORROWED)
+    (slides / "part2.md").write_text("# Borrowed from Parts II to IV\n\n" + borrowed, encoding="utf-8")
     out = tmp_path_factory.mktemp("deck") / "deck"
-    result = build_deck("ci", out=out, parts=[1], pdf=True, plain=True)
-    return result
+    return build_deck("ci", out=out, slides_dir=slides, pdf=True, plain=True, log=lambda m: None)
 
 
 @pytest.fixture(scope="module")
-def page(deck, chromium):
+def browser(chromium):
     with Browser(chromium) as b:
-        p = b.open(deck.out / "index.html", 1280, 720)
-        p.wait_for("window.deck && window.deck.ready", timeout=60)
-        yield p
+        yield b
 
+
+@pytest.fixture(scope="module")
+def main_page(deck, browser):
+    p = browser.open(deck.out / "index.html", 1280, 720)
+    p.wait_for("window.deck && window.deck.ready", timeout=60)
+    return p
+
+
+@pytest.fixture
+def page(main_page):
+    return main_page.front()  # tests open other tabs; a tab in the background is not painted
+
+
+def ready(p) -> None:
+    p.wait_for("window.deck && window.deck.ready", timeout=60)
+    p.wait_for("Array.prototype.every.call(document.images, i => i.complete)", timeout=60)
+
+
+def slide_titled(page, title: str) -> int:
+    k = page.eval(f"deck.slides.findIndex(s => (s.querySelector('h2') || {{}}).textContent === {title!r})")
+    assert k >= 0, title
+    return k
+
+
+def fig_slide(page, fig_id: str) -> int:
+    return page.eval(f"deck.slides.findIndex(s => s.querySelector('[data-figure=\"{fig_id}\"]'))")
+
+
+def go(page, k: int, step=0) -> None:
+    page.eval(f"deck.go({k}, {step!r})" if isinstance(step, int) else f"deck.go({k}, 'last')")
+    page.frame()
+
+
+# -- what was already there: PDF, loading, MathML, keys ------------------------------------
 
 def test_pdf_has_one_page_per_slide(deck):
     from pypdf import PdfReader
@@ -61,7 +123,7 @@ def test_every_image_and_video_loaded(page, deck):
     page.wait_for("Array.prototype.every.call(document.images, i => i.complete)", timeout=60)
     bad = page.eval("Array.prototype.filter.call(document.images, i => !(i.naturalWidth > 0)).map(i => i.src)")
     assert bad == []
-    assert page.eval("document.images.length") == deck.images > 15
+    assert page.eval("document.querySelectorAll('#stage img').length") == deck.images > 15
     n_videos = page.eval("document.querySelectorAll('video').length")
     assert n_videos == deck.videos >= 1
     page.wait_for("Array.prototype.every.call(document.querySelectorAll('video'), v => v.readyState >= 1)",
@@ -76,6 +138,7 @@ def test_equations_render_as_mathml(page, deck):
         for (const s of deck.slides) {
             s.classList.add('measure');
             for (const m of s.querySelectorAll('math')) {
+                if (m.closest('aside.notes')) continue;  // speaker notes: presenter view only
                 const r = m.getBoundingClientRect();
                 if (!(r.width > 0 && r.height > 0)) zero++;
                 if (!getComputedStyle(m).display.includes('math')) notMath++;
@@ -91,10 +154,6 @@ def test_equations_render_as_mathml(page, deck):
     assert info["errors"] == 0 and info["raw"] == 0
     assert info["zero"] == 0, "some equations have no size"
     assert info["notMath"] == 0, "some equations are not laid out as MathML"
-
-
-def fig_slide(page, fig_id: str) -> int:
-    return page.eval(f"deck.slides.findIndex(s => s.querySelector('[data-figure=\"{fig_id}\"]'))")
 
 
 def test_keys_move_through_steps_then_slides(page, deck):
@@ -134,31 +193,21 @@ def test_slide_numbers_title_and_dividers(page, deck):
     assert nums == [f"{i} / {deck.slides}" for i in range(1, deck.slides + 1)]
     kinds = page.eval("deck.slides.map(s => s.classList.contains('title') ? 't' : "
                       "s.classList.contains('divider') ? 'd' : 's').join('')")
-    assert kinds.startswith("td") and kinds.count("d") == 1
+    assert kinds.startswith("td") and kinds.count("d") == 2
     assert "Visualizing Quaternions" in page.eval("deck.slides[0].textContent")
-
-
-def test_video_plays_on_its_slide(page):
-    k = fig_slide(page, "part1/belt_trick")
-    page.eval(f"deck.go({k}, 0)")
-    page.wait_for("(() => { const v = deck.slides[deck.index].querySelector('video'); "
-                  "return v && !v.paused && v.currentTime > 0.2; })()", timeout=20)
-    page.eval("deck.go(0, 0)")
-    assert page.eval("Array.prototype.every.call(document.querySelectorAll('video'), v => v.paused)")
 
 
 def test_slides_are_16_9_at_any_window_size(page):
     for w, h in ((1000, 1000), (1920, 1080), (800, 400)):
-        page.send("Emulation.setDeviceMetricsOverride", {"width": w, "height": h, "deviceScaleFactor": 1,
-                                                          "mobile": False})
-        page.eval("new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+        page.set_viewport(w, h)
+        page.frame()
         r = page.eval("(() => { const b = deck.slides[deck.index].getBoundingClientRect(); "
                       "return [b.left, b.top, b.width, b.height]; })()")
         assert abs(r[2] / r[3] - 16 / 9) < 0.01
         assert r[0] >= -0.5 and r[1] >= -0.5 and r[0] + r[2] <= w + 0.5 and r[1] + r[3] <= h + 0.5
         assert abs(r[2] - w) < 1 or abs(r[3] - h) < 1  # as large as the window allows
-    page.send("Emulation.setDeviceMetricsOverride", {"width": 1280, "height": 720, "deviceScaleFactor": 1,
-                                                      "mobile": False})
+    page.set_viewport(1280, 720)
+    page.frame()
 
 
 def test_nothing_fetched_from_the_network(page, deck):
@@ -167,16 +216,497 @@ def test_nothing_fetched_from_the_network(page, deck):
     assert all(u.startswith(("file:", "data:")) for u in urls), [u for u in urls if not u.startswith("file:")]
 
 
-def test_screenshots(page, deck, tmp_path_factory):
-    """Screenshots of a few slides (kept in the test's temporary folder for a person to look at)."""
+# -- defect 1: phones ---------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def phone_page(deck, browser):
+    p = browser.open(deck.out / "index.html", 390, 844, mobile=True)
+    ready(p)
+    return p
+
+
+@pytest.fixture
+def phone(phone_page):
+    return phone_page.front()
+
+
+def test_phone_shows_the_slide_stacked_and_readable(phone):
+    """390x844 with a phone's viewport: the slide fills the screen (it used to widen the page
+    to 1280 px and land below it), figure above the text, body text >= 16 px, nothing wider
+    than the screen."""
+    assert phone.eval("[innerWidth, document.documentElement.clientWidth]") == [390, 390]
+    columns = phone.eval("deck.slides.findIndex(s => s.classList.contains('layout-columns'))")
+    text_only = phone.eval("deck.slides.findIndex(s => s.classList.contains('layout-text'))")
+    for k in (0, 1, columns, text_only, fig_slide(phone, "part1/frames_2d")):
+        go(phone, k)
+        info = phone.eval("""(() => {
+            const s = deck.slides[deck.index], r = s.getBoundingClientRect();
+            const text = Array.from(s.querySelectorAll('.content p, .content li, .title .line, .plan div'));
+            const sizes = text.map(t => parseFloat(getComputedStyle(t).fontSize) * t.getBoundingClientRect().width
+                                        / t.offsetWidth);
+            const fig = s.querySelector('.fig .frames'), content = s.querySelector('.body > .content');
+            const h = s.querySelector('h1, h2').getBoundingClientRect();
+            return {rect: [r.left, r.top, r.width, r.height], scrollW: s.scrollWidth, clientW: s.clientWidth,
+                    minText: Math.min(...sizes), heading: [h.top, h.bottom],
+                    fig: fig && [fig.getBoundingClientRect().width, fig.getBoundingClientRect().bottom],
+                    contentTop: content && content.getBoundingClientRect().top};
+        })()""")
+        assert info["rect"] == [0, 0, 390, 844], k
+        assert info["scrollW"] <= info["clientW"], f"slide {k + 1} is wider than the phone"
+        assert info["minText"] >= 16, f"slide {k + 1}: text at {info['minText']:.1f} px"
+        assert 0 <= info["heading"][0] and info["heading"][1] <= 844
+        if info["fig"] and k != 0:
+            assert info["fig"][0] >= 0.9 * 358, "the figure should take the screen's width"
+            assert info["fig"][1] <= info["contentTop"] + 1, "figure above the text"
+
+
+def test_phone_swipes_move_and_scrolling_does_not(phone):
+    go(phone, 3)
+    phone.swipe(330, 500, 60, 520)
+    assert phone.wait_for("deck.index === 4 || deck.step === 1", timeout=5)
+    state = phone.eval("[deck.index, deck.step]")
+    phone.swipe(60, 500, 330, 510)
+    phone.wait_for(f"deck.index !== {state[0]} || deck.step !== {state[1]}", timeout=5)
+    assert phone.eval("[deck.index, deck.step]") == [3, 0]
+    phone.swipe(200, 700, 205, 200)  # an upward drag scrolls, it does not turn the page
+    phone.frame()
+    assert phone.eval("[deck.index, deck.step]") == [3, 0]
+
+
+# -- defect 2: one wide equation ------------------------------------------------------------
+
+FONT_REPORT = """(() => {
+    const s = deck.slides[deck.index], c = s.querySelector('.body > .content');
+    const text = Array.from(c.querySelectorAll(':scope > p, :scope > ul > li, :scope > ol > li'));
+    return {sizes: text.map(t => parseFloat(getComputedStyle(t).fontSize)),
+            eqs: Array.from(c.querySelectorAll('.eq')).map(e => [e.scrollWidth, e.clientWidth,
+                 e.classList.contains('scroll')]),
+            overflow: c.scrollHeight - c.clientHeight};
+})()"""
+
+
+def test_a_wide_equation_does_not_shrink_its_column(page):
+    """Slides 46 and 64 of the real deck: the text stays at the column's 25 px (it fell to
+    15-16 px), the equation wraps at its \\qquad gaps or scales, and fits."""
+    for title in ("Pairs of frames", "Closing the frame at least cost"):
+        go(page, slide_titled(page, title))
+        info = page.eval(FONT_REPORT)
+        assert info["sizes"] and min(info["sizes"]) >= 24.9, (title, info["sizes"])
+        assert info["eqs"] and all(sw <= cw + 1 and not scroll for sw, cw, scroll in info["eqs"]), info["eqs"]
+        assert info["overflow"] <= 1
+
+
+def test_text_shrinks_only_where_it_does_not_fit(page, deck):
+    """On every slide: a column set below its full size would overflow at full size."""
+    shrunk = page.eval("""(() => {
+        const out = [];
+        deck.slides.forEach((s, i) => {
+            for (const c of s.querySelectorAll('.body > .content')) {
+                if (!c.style.fontSize) continue;
+                s.classList.add('measure');
+                const keep = c.style.fontSize, eqs = Array.from(c.querySelectorAll('.eq'));
+                const eqKeep = eqs.map(e => e.style.fontSize);
+                c.style.fontSize = '';
+                eqs.forEach(e => { e.style.fontSize = '50%'; });  // equations as small as allowed
+                const over = c.scrollHeight > c.clientHeight + 1;
+                c.style.fontSize = keep;
+                eqs.forEach((e, j) => { e.style.fontSize = eqKeep[j]; });
+                s.classList.remove('measure');
+                out.push([i + 1, over]);
+            }
+        });
+        return out;
+    })()""")
+    assert all(over for _, over in shrunk), [n for n, over in shrunk if not over]
+
+
+# -- defect 3: MathML, as laid out ----------------------------------------------------------
+
+def rects(page, js: str):
+    return page.eval(f"(() => {{ {js} }})()")
+
+
+def test_underbraces_span_their_terms(page, tmp_path):
+    """Slide 71: each brace spans exactly its `+1, ..., +1` (it was drawn one term off)."""
+    go(page, slide_titled(page, "The Clifford algebra Cl(p, q)"))
+    braces = rects(page, """
+        const out = [];
+        for (const mo of deck.slides[deck.index].querySelectorAll('munder > mo:nth-child(2)')) {
+            if (mo.textContent !== '\\u23DF') continue;
+            const b = mo.previousElementSibling.getBoundingClientRect(), r = mo.getBoundingClientRect();
+            out.push({base: [b.left, b.right, b.bottom], brace: [r.left, r.right, r.top, r.bottom]});
+        }
+        return out;""")
+    assert len(braces) == 2
+    from PIL import Image
+
+    for b in braces:
+        (bl, br, _), (ml, mr, mt, mb) = b["base"], b["brace"]
+        assert abs(ml - bl) <= 1.5 and abs(mr - br) <= 1.5, b
+        # and the ink: dark pixels under the first and the last term of the base
+        png = page.screenshot(clip=(bl - 4, mt, br - bl + 8, mb - mt + 2))
+        im = Image.open(io.BytesIO(png)).convert("L")
+        cols = [x for x in range(im.width) if any(im.getpixel((x, y)) < 110 for y in range(im.height))]
+        assert cols, "no brace drawn"
+        left, right = cols[0] - 4, cols[-1] - 4  # back to the base's coordinates
+        assert left <= 6 and right >= (br - bl) - 6, (left, right, br - bl)
+
+
+def test_primes_vectors_and_bars_are_spaced_like_tex(page):
+    go(page, slide_titled(page, "The quaternion Frenet equations"))
+    info = rects(page, """
+        const s = deck.slides[deck.index], out = {subsup: [], bars: []};
+        for (const m of s.querySelectorAll('msubsup')) {
+            const [base, sub, sup] = m.children;
+            if (!sup.textContent.includes('\\u2032')) continue;
+            out.subsup.push([base.getBoundingClientRect().right, sub.getBoundingClientRect().left,
+                             sup.getBoundingClientRect().left]);
+        }
+        for (const m of s.querySelectorAll('math')) {
+            const mos = Array.from(m.querySelectorAll('mo')).filter(o => o.textContent === '|');
+            for (let i = 0; i + 1 < mos.length; i += 2) {
+                const a = mos[i], b = mos[i + 1], inner = a.nextElementSibling;
+                out.bars.push([a.getBoundingClientRect().right, inner.getBoundingClientRect().left,
+                               inner.getBoundingClientRect().right, b.getBoundingClientRect().left,
+                               b.getBoundingClientRect().right, b.nextElementSibling ?
+                               b.nextElementSibling.getBoundingClientRect().left : null]);
+            }
+        }
+        return out;""")
+    assert len(info["subsup"]) >= 4  # q_0' ... q_3' in the matrix equation
+    for base_right, sub_left, sup_left in info["subsup"]:
+        assert abs(sub_left - base_right) < 1.5, "the subscript sits against the letter, under the prime"
+        assert abs(sup_left - base_right) < 1.5
+    assert info["bars"], "no |q| on the slide"
+    for a_right, in_left, in_right, b_left, b_right, nxt in info["bars"]:
+        assert abs((in_left - a_right) - (b_left - in_right)) < 1.0, "both bars hug their argument alike"
+        assert b_left - in_right < 2.0, "no operator space before the closing bar"
+        if nxt is not None:
+            assert nxt - b_right > 3.0, "the = after |q| keeps its space"
+
+    k = page.eval("deck.slides.findIndex(s => Array.from(s.querySelectorAll('mover')).some("
+                  "m => m.lastElementChild.textContent === '\\u2192'))")
+    assert k >= 0
+    go(page, k)
+    arrows = rects(page, """
+        return Array.from(deck.slides[deck.index].querySelectorAll('mover')).filter(
+            m => m.lastElementChild.textContent === '\\u2192').map(m => [
+            m.firstElementChild.getBoundingClientRect().width, m.lastElementChild.getBoundingClientRect().width,
+            parseFloat(getComputedStyle(m.lastElementChild).fontSize) / parseFloat(getComputedStyle(m).fontSize)]);""")
+    assert arrows
+    for base_w, arrow_w, size in arrows:
+        assert arrow_w <= 1.25 * base_w, "\\vec is a small arrow, not stretched past its letter"
+        assert size < 0.8
+
+
+# -- defect 4: figures in two columns ------------------------------------------------------
+
+def test_two_column_figures_are_large_top_aligned_and_enlarge(page):
+    info = page.eval("""deck.slides.map((s, i) => {
+        if (!s.classList.contains('layout-columns')) return null;
+        s.classList.add('measure');
+        const f = s.querySelector('.frames').getBoundingClientRect(), c = s.querySelector('.body > .content');
+        const t = c.getBoundingClientRect(), sl = s.getBoundingClientRect();
+        s.classList.remove('measure');
+        return [i, f.width * f.height / (sl.width * sl.height), f.top - t.top, f.width];
+    }).filter(x => x)""")
+    assert len(info) >= 8
+    areas = sorted(a for _, a, _, _ in info)
+    # was 609x342, 22.6% of the slide, on every one; now the figure takes what the text leaves
+    # (a slide whose equation needs a wide column keeps that size)
+    assert areas[0] >= 0.225 and areas[len(areas) // 2] >= 0.29, areas
+    assert all(abs(dy) <= 2 for _, _, dy, _ in info), "figures sit at the top, level with the text"
+
+    k = fig_slide(page, "part1/frames_2d")
+    go(page, k, 1)
+    r = page.eval("(() => { const b = deck.slides[deck.index].querySelector('.frames').getBoundingClientRect();"
+                  " return [b.left + b.width / 2, b.top + b.height / 2]; })()")
+    page.click(*r)
+    page.frame()
+    z = page.eval("""(() => { const z = document.getElementById('zoom'), im = z.querySelector('img');
+        const r = im.getBoundingClientRect();
+        return [z.classList.contains('open'), im.getAttribute('src'), r.width, r.height, deck.index, deck.step];
+    })()""")
+    assert z[0] and z[1].endswith("frames_2d/step2.png") and [z[4], z[5]] == [k, 1], z
+    assert z[2] >= 0.9 * 1280 * 0.96 or z[3] >= 0.9 * 720 * 0.88, "enlarged to the screen"
+    page.key("ArrowRight")
+    page.frame()
+    assert page.eval("document.querySelector('#zoom img').getAttribute('src')").endswith("step3.png")
+    page.key("Escape")
+    assert not page.eval("document.getElementById('zoom').classList.contains('open')")
+    assert page.eval("[deck.index, deck.step]") == [k, 2]
+
+
+# -- defect 5: video controls ---------------------------------------------------------------
+
+def test_video_plays_pauses_and_scrubs(page):
+    k = fig_slide(page, "part1/belt_trick")
+    go(page, k)
+    page.wait_for("(() => { const v = deck.slides[deck.index].querySelector('video'); "
+                  "return v && !v.paused && v.currentTime > 0.2; })()", timeout=20)
+    button = page.eval("(() => { const b = deck.slides[deck.index].querySelector('.vplay').getBoundingClientRect();"
+                       " return [b.left + b.width / 2, b.top + b.height / 2]; })()")
+    page.click(*button)
+    page.wait_for("deck.slides[deck.index].querySelector('video').paused", timeout=5)
+    assert page.eval("[deck.index, deck.step]") == [k, 0], "a click on the controls does not turn the page"
+    t = page.eval("deck.slides[deck.index].querySelector('video').currentTime")
+    page.eval("new Promise(r => setTimeout(r, 400))")
+    assert page.eval("deck.slides[deck.index].querySelector('video').currentTime") == t, "paused means paused"
+    # scrub: drag the range to 3/4 of the way
+    seek = page.eval("(() => { const b = deck.slides[deck.index].querySelector('.vseek').getBoundingClientRect();"
+                     " return [b.left, b.width, b.top + b.height / 2]; })()")
+    page.click(seek[0] + 0.75 * seek[1], seek[2])
+    page.wait_for("(() => { const v = deck.slides[deck.index].querySelector('video'); "
+                  "return v.paused && Math.abs(v.currentTime / v.duration - 0.75) < 0.06; })()", timeout=5)
+    page.key("k")
+    page.wait_for("!deck.slides[deck.index].querySelector('video').paused", timeout=5)
+    page.eval("deck.slides[deck.index].querySelector('video').click()")  # a click on the picture pauses
+    assert page.eval("deck.slides[deck.index].querySelector('video').paused")
+    page.eval("deck.go(0, 0)")
+    assert page.eval("Array.prototype.every.call(document.querySelectorAll('video'), v => v.paused)")
+
+
+# -- defect 6: the title slide ----------------------------------------------------------------
+
+def test_title_slide_hides_the_figure_title_and_reads_in_every_colour(page, deck):
+    from pipeline.render import get_preset, layout_overlay
+
+    go(page, 0)
+    window = page.eval("""(() => { const h = deck.slides[0].querySelector('.hero'), im = h.querySelector('img');
+        const a = h.getBoundingClientRect(), b = im.getBoundingClientRect();
+        return [(a.top - b.top) / b.height, (a.bottom - b.top) / b.height, im.naturalWidth, im.naturalHeight]; })()""")
+    top, bottom, w, h = window
+    preset = get_preset("ci")
+    assert (w, h) == (preset.width, preset.height)
+    title = page.eval("deck.slides[0].querySelector('.hero img').alt") + "  (3/3)"
+    items = layout_overlay((w, h), title=title, caption="θ = 120° about n̂ = (1, 1, 2)/√6; grey: the identity frame")
+    tbox = next(i.box for i in items if i.kind == "title")
+    cbox = next(i.box for i in items if i.kind == "caption")
+    assert top * h >= tbox[3] - 0.5, "the figure's title (and its (3/3)) is cut off"
+    assert bottom * h <= cbox[1] + 0.5, "so is its caption"
+    assert bottom - top > 0.7, "most of the picture stays"
+
+    bg = "#fbfaf7"
+    labels = page.eval("Array.from(deck.slides[0].querySelectorAll('.plan b')).map(b => getComputedStyle(b).color)")
+    part2 = page.eval("(() => { const s = deck.slides.find(s => s.dataset.part === '2' && "
+                      "s.querySelector('footer .part')); "
+                      "return [getComputedStyle(s.querySelector('footer .part')).color, "
+                      "getComputedStyle(s).backgroundColor]; })()")
+
+    def hexed(css: str) -> str:
+        r, g, b = (int(v) for v in re.findall(r"\d+", css)[:3])
+        return f"#{r:02x}{g:02x}{b:02x}"
+
+    assert hexed(part2[1]) == bg
+    for colour in [*labels, part2[0]]:
+        assert contrast(hexed(colour), bg) >= 4.5, colour
+
+
+# -- presenters -------------------------------------------------------------------------------
+
+def test_speaker_notes_and_the_presenter_view_in_sync(deck, browser, page):
+    motivation = slide_titled(page, "Motivation")
+    go(page, motivation)
+    pres = browser.open(deck.out / "index.html", 1280, 800, query="presenter", fragment=str(motivation + 1))
+    ready(pres)
+    notes = pres.eval("document.querySelector('#presenter .p-notes').textContent")
+    assert "who has used quaternions" in notes and pres.eval("document.querySelectorAll('.p-notes math').length") == 1
+    assert "who has used" not in page.eval("deck.slides[deck.index].innerText"), "notes never show on the slide"
+    assert pres.eval("deck.index") == motivation
+    assert pres.eval("document.querySelector('.p-next-stage').dataset.next") == f"{motivation + 2}.1"
+    assert pres.eval("!!document.querySelector('.p-next-stage > .slide.current h2')")
+    cur = pres.eval("(() => { const r = deck.slides[deck.index].getBoundingClientRect(); "
+                    "return [r.width, r.height]; })()")
+    nxt = pres.eval("(() => { const r = document.querySelector('.p-next-stage > .slide').getBoundingClientRect();"
+                    " return [r.width, r.height]; })()")
+    assert cur[0] > 1.3 * nxt[0] > 200 and abs(cur[0] / cur[1] - 16 / 9) < 0.01
+    assert re.fullmatch(r"\d\d:\d\d", pres.eval("document.querySelector('.p-timer').textContent"))
+    pres.key("r")  # restart
+    assert pres.eval("document.querySelector('.p-timer').textContent") == "00:00"
+    pres.eval("new Promise(r => setTimeout(r, 1300))")
+    assert pres.eval("document.querySelector('.p-timer').textContent") >= "00:01", "the timer runs"
+
+    pres.key("ArrowRight")  # the presenter moves: the audience's window follows
+    page.wait_for(f"deck.index === {motivation + 1}", timeout=5)
+    page.key("ArrowLeft")  # and the other way round
+    pres.wait_for(f"deck.index === {motivation}", timeout=5)
+    frames = fig_slide(page, "part1/frames_2d")
+    page.eval(f"deck.go({frames}, 0)")
+    pres.wait_for(f"deck.index === {frames}", timeout=5)
+    assert pres.eval("document.querySelector('.p-next-stage').dataset.next") == f"{frames + 1}.2"
+    assert "rotation matrix" in pres.eval("document.querySelector('.p-notes').textContent")
+    other = browser.open(deck.out / "index.html", 1280, 720, fragment="2")  # a reader's second tab
+    ready(other)
+    other.eval("deck.go(4, 0)")
+    pres.wait_for("deck.index === 4", timeout=5)  # the presenter follows any audience window ...
+    page.wait_for("deck.index === 4", timeout=5)  # ... and passes the move on
+    page.eval(f"deck.go({frames}, 0)")
+    pres.wait_for(f"deck.index === {frames}", timeout=5)
+    pres.eval("new Promise(r => setTimeout(r, 300))")
+    browser.send("Target.closeTarget", {"targetId": pres.target_id})
+    page.eval("deck.go(3, 0)")
+    other.eval("new Promise(r => setTimeout(r, 300))")
+    assert other.eval("deck.index") == frames, "without a presenter view, two tabs leave each other be"
+    browser.send("Target.closeTarget", {"targetId": other.target_id})
+
+    before = {t["targetId"] for t in browser.targets()}
+    page.key("p")
+    deadline = time.monotonic() + 10
+    opened = []
+    while not opened and time.monotonic() < deadline:
+        opened = [t for t in browser.targets() if t["targetId"] not in before and "presenter" in t["url"]]
+        time.sleep(0.1)
+    assert opened and "?presenter" in opened[0]["url"] and opened[0]["url"].endswith("#4")
+    browser.send("Target.closeTarget", {"targetId": opened[0]["targetId"]})
+
+
+def test_overview_goto_help_blackout_and_progress(page, deck):
+    n = deck.slides
+    go(page, 5)
+    page.key("o")
+    page.frame()
+    ov = page.eval("""(() => ({on: document.body.classList.contains('overview'),
+        shown: deck.slides.filter(s => getComputedStyle(s).display !== 'none').length,
+        widths: deck.slides.map(s => s.getBoundingClientRect().width),
+        sel: deck.slides.findIndex(s => s.classList.contains('sel'))}))()""")
+    assert ov["on"] and ov["shown"] == n and ov["sel"] == 5
+    assert max(ov["widths"]) <= 320 and min(ov["widths"]) > 150
+    page.key("ArrowRight")
+    page.key("ArrowRight")
+    page.key("Enter")
+    assert page.eval("[deck.index, document.body.classList.contains('overview')]") == [7, False]
+    page.key("o")
+    page.key("Escape")
+    assert page.eval("[deck.index, document.body.classList.contains('overview')]") == [7, False]
+    r = page.eval("(() => { const b = deck.slides[7].getBoundingClientRect(); return [b.width, b.height]; })()")
+    assert abs(r[0] - 1280) < 1 and abs(r[1] - 720) < 1, "back to full size"
+    page.key("o")
+    tile = page.eval("(() => { const b = deck.slides[2].getBoundingClientRect(); "
+                     "return [b.left + b.width / 2, b.top + b.height / 2]; })()")
+    page.click(*tile)
+    assert page.eval("[deck.index, document.body.classList.contains('overview')]") == [2, False]
+
+    page.key("g")
+    assert page.eval("document.getElementById('goto').classList.contains('open') && "
+                     "document.activeElement === document.querySelector('#goto input')")
+    for c in "12":
+        page.key(c)
+    page.key("Enter")
+    assert page.eval("[deck.index, document.getElementById('goto').classList.contains('open')]") == [11, False]
+    page.key("g")
+    page.key("9")
+    page.key("Escape")
+    assert page.eval("deck.index") == 11 and not page.eval("document.getElementById('goto').classList.contains('open')")
+
+    page.key("?")
+    help_text = page.eval("document.getElementById('help').classList.contains('open') && "
+                          "document.getElementById('help').innerText")
+    assert help_text and all(k in help_text for k in ("go to", "overview", "presenter", "black", "help"))
+    page.key("ArrowRight")
+    assert page.eval("deck.index") == 12, "keys still work with help open"
+    page.key("?")
+    assert not page.eval("document.getElementById('help').classList.contains('open')")
+
+    from PIL import Image
+
+    page.key("b")
+    page.frame()
+    im = Image.open(io.BytesIO(page.screenshot())).convert("L")
+    assert im.getextrema()[1] <= 8, "black means black"
+    page.key("ArrowRight")
+    assert page.eval("deck.index") == 12, "no slide changes behind a black screen"
+    page.key("b")
+    page.frame()
+    assert Image.open(io.BytesIO(page.screenshot())).convert("L").getextrema()[1] > 200
+
+    widths = []
+    for k in (0, n // 2, n - 1):
+        page.eval(f"deck.go({k}, 0)")
+        widths.append(page.eval("document.getElementById('progress').getBoundingClientRect().width"))
+    assert widths[0] == 0 and abs(widths[1] - 1280 * (n // 2) / (n - 1)) < 1.5 and abs(widths[2] - 1280) < 0.5
+    assert page.eval("document.getElementById('progress').getBoundingClientRect().height") <= 4
+
+
+# -- the handout ------------------------------------------------------------------------------
+
+def test_handout_prints_every_step(deck, browser, tmp_path):
+    from pypdf import PdfReader
+
+    p = browser.open(deck.out / "index.html", 1280, 720, query="handout")
+    ready(p)
+    expected = p.eval("+document.querySelector('meta[name=\"deck:handout-pages\"]').content")
+    steps = p.eval("deck.slides.reduce((n, s) => n + +s.dataset.steps, 0)")
+    assert expected == steps > deck.slides
+    p.send("Emulation.setEmulatedMedia", {"media": "print"})
+    shown = p.eval("""Array.from(document.querySelectorAll('#stage > .slide')).filter(
+        s => getComputedStyle(s).display !== 'none').map(s => {
+            const f = s.querySelector('.fig[data-figure="part1/frames_2d"]');
+            if (!f) return null;
+            return Array.from(f.querySelectorAll('img.step')).filter(i => getComputedStyle(i).opacity === '1')
+                   .map(i => i.getAttribute('src').split('/').pop());
+        }).filter(x => x)""")
+    p.send("Emulation.setEmulatedMedia", {"media": ""})
+    assert [["step1.png"], ["step2.png"], ["step3.png"]] == shown[:3], shown
+    pdf = p.print_pdf(tmp_path / "handout.pdf")
+    assert len(PdfReader(str(pdf)).pages) == expected
+
+
+# -- every screen -----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("size", SIZES)
+def test_every_slide_fits_every_screen(deck, browser, size):
+    w, h, mobile = SIZES[size]
+    p = browser.open(deck.out / "index.html", w, h, mobile=mobile)
+    ready(p)
+    bad = p.eval("""(() => {
+        const bad = [], W = document.documentElement.clientWidth, H = document.documentElement.clientHeight;
+        deck.slides.forEach((s, i) => {
+            deck.go(i, 'last');
+            const r = s.getBoundingClientRect(), k = r.width / s.offsetWidth;
+            if (r.left < -0.5 || r.top < -0.5 || r.right > W + 0.5 || r.bottom > H + 0.5)
+                bad.push([i + 1, 'off screen']);
+            if (s.scrollWidth > s.clientWidth + 1) bad.push([i + 1, 'wider than the screen']);
+            for (const c of s.querySelectorAll('.body > .content')) {
+                if (deck.mode === 'fixed' && c.scrollHeight > c.clientHeight + 1) bad.push([i + 1, 'text cut off']);
+                for (const t of c.querySelectorAll('p, li')) {
+                    const px = parseFloat(getComputedStyle(t).fontSize) * k;
+                    if (px < (deck.mode === 'flow' ? 16 : 12)) bad.push([i + 1, 'text at ' + px.toFixed(1) + ' px']);
+                }
+            }
+            for (const f of s.querySelectorAll('.frames')) {
+                const b = f.getBoundingClientRect();
+                if (b.width < 100 || b.right > r.right + 0.5 || b.left < r.left - 0.5) bad.push([i + 1, 'figure']);
+            }
+        });
+        return bad;
+    })()""")
+    assert bad == [], bad
+    assert p.eval("deck.mode") == ("flow" if mobile else "fixed")
+    browser.send("Target.closeTarget", {"targetId": p.target_id})
+
+
+def test_screenshots(deck, browser, tmp_path_factory):
+    """Screenshots for a person to look at (in the test's temporary folder): the title, a
+    wide equation, a two-column figure, the video, the phone, the overview, the presenter view."""
     folder = tmp_path_factory.mktemp("screenshots")
-    eq = page.eval("deck.slides.findIndex(s => s.querySelectorAll('.eq math').length >= 2)")
-    targets = {"title": (0, 0), "equations": (eq, 0),
-               "multistep": (fig_slide(page, "part1/euler_axis"), 1),
-               "video": (fig_slide(page, "part1/belt_trick"), 0)}
-    for name, (k, step) in targets.items():
-        page.eval(f"deck.go({k}, {step})")
-        page.eval("new Promise(r => setTimeout(r, 400))")
-        p = page.screenshot(folder / f"{name}.png")
-        assert p.stat().st_size > 10_000
+    shots = []
+    for size, (w, h, mobile) in SIZES.items():
+        p = browser.open(deck.out / "index.html", w, h, mobile=mobile)
+        ready(p)
+        for name, k in (("title", 0), ("wide-equation", slide_titled(p, "Closing the frame at least cost")),
+                        ("columns", fig_slide(p, "part1/half_angle")), ("video", fig_slide(p, "part1/belt_trick"))):
+            go(p, k)
+            p.eval("new Promise(r => setTimeout(r, 400))")
+            shots.append(p.screenshot(folder / f"{size}-{name}.png"))
+        if size == "1280x720":
+            p.key("o")
+            p.frame()
+            shots.append(p.screenshot(folder / "overview.png"))
+        browser.send("Target.closeTarget", {"targetId": p.target_id})
+    p = browser.open(deck.out / "index.html", 1280, 800, query="presenter", fragment="3")
+    ready(p)
+    p.eval("new Promise(r => setTimeout(r, 300))")
+    shots.append(p.screenshot(folder / "presenter.png"))
+    browser.send("Target.closeTarget", {"targetId": p.target_id})
+    assert all(s.stat().st_size > 10_000 for s in shots)
     print(f"screenshots: {folder}")
