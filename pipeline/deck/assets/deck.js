@@ -80,13 +80,14 @@
 
   function fitEquations(c) {
     /* Each display equation on its own: split ones wrap their pieces; one still wider than
-       the column is scaled down (not the text around it); below 56% it scrolls. */
-    var least = 100;  // percent
+       the column is scaled down (not the text around it), to 56% on a slide, 72% on a phone
+       (smaller is unreadable there); wider still, it scrolls sideways. */
+    var least = 100, floor = deck.mode === "flow" ? 72 : 56;  // percent
     $$(".eq", c).forEach(function (eq) {
       eq.style.fontSize = "";
       eq.classList.remove("scroll");
       var k = 100;
-      while (eq.scrollWidth > eq.clientWidth + 1 && k > 56) { k -= 4; eq.style.fontSize = k + "%"; }
+      while (eq.scrollWidth > eq.clientWidth + 1 && k > floor) { k -= 4; eq.style.fontSize = k + "%"; }
       if (eq.scrollWidth > eq.clientWidth + 1) eq.classList.add("scroll");
       least = Math.min(least, k);
     });
@@ -124,7 +125,7 @@
     box.style.flex = "none"; fig.style.flex = "none";  // the caption sits right under the picture
   }
 
-  var SPLITS = [0.32, 0.36, 0.40, 0.44, 0.48];  // text column widths tried on a two-column slide
+  var SPLITS = [0.36, 0.40, 0.44, 0.48];  // text column widths tried on a two-column slide
 
   function fitSlide(s) {
     var flow = deck.mode === "flow";
@@ -245,6 +246,10 @@
       deck.go(msg.index, msg.step, true);
       if (PRESENTER) tell({ kind: "go", index: deck.index, step: deck.step });
     } else if (msg.kind === "hello" && !PRESENTER) {
+      tell({ kind: "state", index: deck.index, step: deck.step });
+    } else if (msg.kind === "state" && PRESENTER && !hear.greeted) {
+      hear.greeted = true;  // the first audience window to answer sets where we start
+      deck.go(msg.index, msg.step, true);
       tell({ kind: "go", index: deck.index, step: deck.step });
     }
   }
@@ -437,7 +442,12 @@
     $(".p-timer", pv).addEventListener("click", function () { t0 = Date.now(); tick(); });
     setInterval(tick, 250);
     tick();
-    tell({ kind: "hello" });
+  }
+  function greet() {
+    /* Opened at a slide (index.html?presenter#12, as `p` does): the audience comes here.
+       Opened without one: start where the audience is. */
+    if (/^#\d/.test(location.hash)) tell({ kind: "go", index: deck.index, step: deck.step });
+    else tell({ kind: "hello" });
   }
   function pad(n) { return ("0" + n).slice(-2); }
   function tick() {
@@ -588,7 +598,7 @@
     var dx = e.changedTouches[0].clientX - touch.x, dy = e.changedTouches[0].clientY - touch.y;
     touch = null;
     if (Math.abs(dx) > 40 && Math.abs(dx) > 1.5 * Math.abs(dy)) {
-      if (e.target.closest && e.target.closest(".vseek")) return;
+      if (e.target.closest && e.target.closest(".vseek, .eq.scroll")) return;  // scrubbing, or scrolling a wide equation
       if (dx < 0) deck.next(); else deck.prev();
     }
   }, { passive: true });
@@ -625,6 +635,7 @@
     if (HANDOUT) buildHandout();
     placeStage();
     show();
+    if (PRESENTER) greet();
     deck.ready = true;
     document.body.setAttribute("data-ready", "1");
   });
