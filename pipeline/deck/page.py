@@ -69,14 +69,50 @@ def _luminance(hex_colour: str) -> float:
 
 
 def contrast(a: str, b: str) -> float:
-    """WCAG contrast ratio of two sRGB colours, 1 .. 21."""
+    """WCAG 2 contrast ratio of two sRGB colours.
+
+    Parameters
+    ----------
+    a, b : str
+        Colours as ``"#rrggbb"``; the order does not matter.
+
+    Returns
+    -------
+    float
+        From 1 (the same luminance) to 21 (black on white).  Normal text needs 4.5.
+
+    Examples
+    --------
+    >>> round(contrast("#777777", "#ffffff"), 2)
+    4.48
+    """
     la, lb = sorted((_luminance(a), _luminance(b)), reverse=True)
     return (la + 0.05) / (lb + 0.05)
 
 
 def text_accent(accent: str, bg: str = PAGE_BG, target: float = TEXT_CONTRAST) -> str:
     """The accent as a text colour: the accent itself when it reads at `target` contrast on
-    `bg`, otherwise mixed with black just enough (same hue).  Bars and dots keep the accent."""
+    `bg`, otherwise mixed with black just enough (same hue).  Bars and dots keep the accent
+    (3:1 is enough for graphics; Part II's green, 3.1:1, failed only as text).
+
+    Parameters
+    ----------
+    accent, bg : str
+        ``"#rrggbb"`` colours.
+    target : float
+        The contrast to reach (plus 0.05 for rounding).
+
+    Returns
+    -------
+    str
+        ``"#rrggbb"``.
+
+    Examples
+    --------
+    >>> ink = text_accent("#2ca25f")
+    >>> ink != "#2ca25f" and contrast(ink, PAGE_BG) >= 4.5
+    True
+    """
     r, g, b = (int(accent[i:i + 2], 16) for i in (1, 3, 5))
     for k in range(101):
         f = 1 - k / 100
@@ -88,10 +124,26 @@ def text_accent(accent: str, bg: str = PAGE_BG, target: float = TEXT_CONTRAST) -
 
 def hero_crop(height: int) -> tuple[float, float]:
     """(top, bottom): the shares of a rendered image's height taken by its title and its
-    caption, from the overlay's own sizes (pipeline/render/labels.py): a line of text
-    with its descender and halo is up to about 1.4 font sizes tall; labels keep clear of
-    the title, so cropping no further keeps them whole.  The title slide shows the picture between them: no figure
-    title, no "(3/3)" step counter, no caption."""
+    caption, from the overlay's own sizes (pipeline/render/labels.py): a line of text with
+    its descender and halo is up to about 1.4 font sizes tall; labels keep clear of the
+    title, so cropping no further keeps them whole.  The title slide shows the picture
+    between the two: no figure title, no "(3/3)" step counter, no caption.
+
+    Parameters
+    ----------
+    height : int
+        The image's height in pixels (the preset's), since the text has pixel minimums.
+
+    Returns
+    -------
+    tuple of float
+        (top, bottom) shares of the height to hide.
+
+    Examples
+    --------
+    >>> [round(x, 3) for x in hero_crop(1080)]
+    [0.095, 0.083]
+    """
     from pipeline.render import labels
 
     h = max(int(height), 1)
@@ -299,12 +351,24 @@ class _Renderer:
 
 
 def split_display(latex: str) -> list[str]:
-    """A display equation cut at its top-level ``\\qquad`` gaps (outside braces, environments
-    and \\left ... \\right): the pieces sit side by side while they fit and wrap onto the next
+    r"""A display equation cut at its top-level ``\qquad`` gaps (outside braces, environments
+    and \left ... \right): the pieces sit side by side while they fit and wrap onto the next
     line when the column is too narrow, so one wide line does not shrink the whole slide.
 
-    >>> split_display(r"a = b, \\qquad c = \\frac{1}{2}")
-    ['a = b,', 'c = \\frac{1}{2}']
+    Parameters
+    ----------
+    latex : str
+        The equation's LaTeX.
+
+    Returns
+    -------
+    list of str
+        The pieces, stripped; the whole equation when it has no top-level \qquad.
+
+    Examples
+    --------
+    >>> split_display(r"a = b, \qquad c = d")
+    ['a = b,', 'c = d']
     """
     pieces, depth, start, i = [], 0, 0, 0
     n = len(latex)
