@@ -11,7 +11,7 @@ ARGS    ?=
 help:
 	@echo "make figures [FIG=part1/euler_axis] [QUALITY=ci|draft|final]   render what is stale"
 	@echo "make deck [QUALITY=ci|draft|final] [ARGS='--parts 1']             slide deck: figures/deck/index.html"
-	@echo "make deck-pdf [QUALITY=...]                                    ... and figures/deck/deck.pdf (headless Chromium)"
+	@echo "make deck-pdf [QUALITY=...] [HANDOUT=1]                        ... and figures/deck/deck.pdf (+ deck-handout.pdf)"
 	@echo "make test                                                      unit tests + image diffs (sets up .venv)"
 	@echo "make diff | make update-refs [FIG=...]                         image regression / accept references"
 	@echo "make bench                                                     benchmarks (algebra, render, build, deck)"
@@ -34,7 +34,7 @@ deck: $(STAMP)
 
 deck-pdf: $(STAMP)
 	@bash scripts/bootstrap.sh
-	@$(PYTHON) -m pipeline deck --quality $(QUALITY) --pdf $(ARGS)
+	@$(PYTHON) -m pipeline deck --quality $(QUALITY) --pdf $(if $(HANDOUT),--handout) $(ARGS)
 
 # The whole suite: unit tests, then every figure rendered at the ci preset and
 # compared with tests/reference (report: figures/diff/index.html).

@@ -64,6 +64,8 @@ def _parser() -> argparse.ArgumentParser:
     dk = sub.add_parser("deck", help="build the slide deck: figures/deck/index.html (and deck.pdf with --pdf)")
     _quality(dk)
     dk.add_argument("--pdf", action="store_true", help="also print figures/deck/deck.pdf with headless Chromium")
+    dk.add_argument("--handout", action="store_true",
+                    help="also print figures/deck/deck-handout.pdf: every step of every multi-step figure on a page")
     dk.add_argument("--parts", help="only these parts, e.g. 1 or 1,3 (default: all)")
     dk.add_argument("--slides", help="folder with the partN.md slide files (default: scenes/)")
     dk.add_argument("--out", help="output folder (default: figures/deck)")
@@ -190,7 +192,7 @@ def _deck(args) -> int:
                   f"{len(prep.used)} figures")
             return 0
         build_deck(args.quality, out=args.out, slides_dir=args.slides, parts=parts, pdf=args.pdf,
-                   plain=args.no_progress)
+                   plain=args.no_progress, handout=args.handout)
     except DeckError as exc:
         print(f"error: {exc}\nnothing was written to the deck folder", file=sys.stderr)
         return 1

@@ -50,11 +50,14 @@ class DeckResult:
     videos_encoded: int = 0
     pdf: Path | None = None
     pdf_pages: int = 0
+    handout: Path | None = None
+    handout_pages: int = 0
     seconds: float = 0.0
     timings: dict = field(default_factory=dict)
 
     def summary(self) -> str:
         pdf = f", {self.pdf_pages}-page PDF" if self.pdf else ""
+        pdf += f", {self.handout_pages}-page handout" if self.handout else ""
         return (f"deck: {self.slides} slides (parts {', '.join(map(str, self.parts))}), {self.equations} equations, "
                 f"{self.figures} figures ({self.rendered} images rendered, {self.cached} cached), "
                 f"{self.videos} videos ({self.videos_encoded} encoded){pdf} -> {_rel(self.out / 'index.html')} "
@@ -168,12 +171,16 @@ def prepare(quality: str = "final", slides_dir: Path | str | None = None,
 
 def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir: Path | str | None = None,
                parts: list[int] | None = None, pdf: bool = False, plain: bool = False,
-               log=None) -> DeckResult:
-    """Build the deck (see the module doc); raises DeckError with every problem found."""
+               log=None, handout: bool = False) -> DeckResult:
+    """Build the deck (see the module doc); raises DeckError with every problem found.
+
+    pdf: also print deck.pdf (one page a slide); handout: also print deck-handout.pdf (every step of
+    every multi-step figure on a page of its own).  Both need Chromium.
+    """
     t0 = time.perf_counter()
     log = log or (lambda msg: print(msg, file=sys.stderr))
     out = Path(out) if out is not None else OUT
-    if pdf:
+    if pdf or handout:
         from pipeline.deck.chromium import ChromiumNotFound, require_chromium
 
         try:
@@ -261,6 +268,12 @@ def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir
             result.pdf_pages = print_pdf(staging / "index.html", staging / "deck.pdf", stats.slides)
             result.pdf = out / "deck.pdf"
             timings["pdf"] = time.perf_counter() - tp
+        if handout:
+            tp = time.perf_counter()
+            result.handout_pages = print_pdf(staging / "index.html", staging / "deck-handout.pdf",
+                                             stats.handout_pages, query="handout")
+            result.handout = out / "deck-handout.pdf"
+            timings["handout"] = time.perf_counter() - tp
         _swap(staging, out)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
@@ -294,13 +307,14 @@ def pdf_page_count(path: Path) -> int:
     return len(re.findall(rb"/Type\s*/Page(?![a-zA-Z])", data))
 
 
-def print_pdf(index: Path, pdf: Path, expected_pages: int) -> int:
-    """Print the deck with headless Chromium, one slide per page; checks the page count."""
+def print_pdf(index: Path, pdf: Path, expected_pages: int, query: str = "") -> int:
+    """Print the deck with headless Chromium, one slide (or, with query="handout", one step) per page;
+    checks the page count."""
     from pipeline.deck.chromium import Browser, ChromiumError
 
     try:
         with Browser() as b:
-            page = b.open(index, PAGE_W, PAGE_H)
+            page = b.open(index, PAGE_W, PAGE_H, query=query)
             page.wait_for("window.deck && window.deck.ready", timeout=60)
             page.wait_for("Array.prototype.every.call(document.images, i => i.complete)", timeout=60)
             page.print_pdf(pdf)

@@ -66,7 +66,7 @@ def deck(chromium, tmp_path_factory):
     borrowed = "".join(borrowed_slide(f, t) for f, t in BORROWED)
     (slides / "part2.md").write_text("# Borrowed from Parts II to IV\n\n" + borrowed, encoding="utf-8")
     out = tmp_path_factory.mktemp("deck") / "deck"
-    return build_deck("ci", out=out, slides_dir=slides, pdf=True, plain=True, log=lambda m: None)
+    return build_deck("ci", out=out, slides_dir=slides, pdf=True, handout=True, plain=True, log=lambda m: None)
 
 
 @pytest.fixture(scope="module")
@@ -114,6 +114,8 @@ def test_pdf_has_one_page_per_slide(deck):
 
     reader = PdfReader(str(deck.out / "deck.pdf"))
     assert len(reader.pages) == deck.slides == deck.pdf_pages
+    handout = PdfReader(str(deck.out / "deck-handout.pdf"))  # build_deck(handout=True): every step a page
+    assert len(handout.pages) == deck.handout_pages > deck.slides
     for pg in reader.pages:
         w, h = float(pg.mediabox.width), float(pg.mediabox.height)
         assert abs(w / h - 16 / 9) < 1e-3
