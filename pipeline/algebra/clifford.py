@@ -25,6 +25,9 @@ Conventions (Part IV of the tutorial; pinned here once)
   ``ρ(V) x = α(V) x V⁻¹`` (α = grade involution), so a unit vector ``n`` gives the reflection in the
   hyperplane ⟂ n, ``x ↦ −n x n⁻¹`` (det −1), and an even versor (rotor) gives ``x ↦ R x R⁻¹`` (det +1).
   ``ρ(V) = ρ(−V)``: Pin(N) → O(N) and Spin(N) → SO(N) are 2:1 with kernel ±1.
+* Complex numbers map to the even subalgebra of Cl(2,0) by ``i = e2 e1 = −e12``
+  (:func:`complex_to_even_cl2`), so the rotor of +θ, ``exp(−e12 θ/2)``, is ``e^{iθ/2}`` (Part I's half-angle
+  pair) and ``i`` is the ``k`` of Cl(3) below.
 * Quaternions (scalar first, shape ``(..., 4)``, product ``q*p = (q0 p0 − q·p, q0 p + p0 q + q × p)``) map
   to the even subalgebra of Cl(3,0) by ``i = e3 e2 = −e23, j = e1 e3 = e13, k = e2 e1 = −e12``; with this
   map ``ψ(q) ψ(p) = ψ(q p)`` and ``ψ(q) v ψ(q)~ = q v q̄`` for vectors ``v = v1 e1 + v2 e2 + v3 e3``.
@@ -839,24 +842,62 @@ def algebra(p: int, q: int = 0, r: int = 0) -> Algebra:
 
 
 def complex_to_even_cl2(z) -> Multivector:
-    """a + b i ↦ a + b e12 in Cl(2,0) (e12² = −1)."""
+    """φ(a + b i) = a + b e2e1 = a − b e12 in Cl(2,0): i ↦ e2e1 (e2e1² = −1).
+
+    This is the choice that makes Part I, Cl(2) and Cl(3) agree: the rotor of +θ,
+    exp(−e12 θ/2) = cos θ/2 + e2e1 sin θ/2, is φ(e^{iθ/2}), Part I's half-angle pair a + ib of the frame
+    R2(θ) (``pipeline.algebra.complex2d``); and e2e1 is the quaternion k of Cl(3)
+    (:data:`QUATERNION_UNITS_IN_CL3`), the unit whose rotation turns e1 towards e2. φ is an algebra
+    isomorphism ℂ → Cl⁺(2,0), and left multiplication by φ(w) on a vector x e1 + y e2 is multiplication of
+    x + iy by w.
+
+    Parameters
+    ----------
+    z : complex or array_like of complex, shape (...)
+
+    Returns
+    -------
+    Multivector
+        Shape (...), in the even part of Cl(2,0).
+
+    Examples
+    --------
+    >>> complex_to_even_cl2(1j)
+    Multivector(Cl(2,0): -1*e12)
+    """
     z = np.asarray(z, dtype=complex)
     alg = algebra(2)
     c = np.zeros(z.shape + (4,))
     c[..., 0] = z.real
-    c[..., 3] = z.imag
+    c[..., 3] = -z.imag
     return Multivector(alg, c)
 
 
 def even_cl2_to_complex(x: Multivector, tol: float = 1e-12) -> complex | np.ndarray:
-    """a + b e12 ↦ a + b i; ValueError if x is not in the even part of Cl(2,0)."""
+    """a + b e2e1 (= a − b e12) ↦ a + b i, the inverse of :func:`complex_to_even_cl2`.
+
+    Parameters
+    ----------
+    x : Multivector of Cl(2,0), even (ValueError if it has a vector part or is from another algebra)
+    tol : float
+        Relative size of a vector part still treated as zero.
+
+    Returns
+    -------
+    complex or ndarray of complex, shape x.shape
+
+    Examples
+    --------
+    >>> even_cl2_to_complex(algebra(2).e(2, 1))  # e2e1 is i
+    1j
+    """
     _check_mv(x, "even_cl2_to_complex")
     if x.algebra != algebra(2):
         raise ValueError(f"even_cl2_to_complex: expected a multivector of Cl(2,0), got {x.algebra}")
     c = x.coeffs
     if np.any(np.abs(c[..., 1:3]).max(axis=-1) > tol * _scale(c)):
         raise ValueError("even_cl2_to_complex: x has an odd (vector) part")
-    z = c[..., 0] + 1j * c[..., 3]
+    z = c[..., 0] - 1j * c[..., 3]
     return complex(z) if np.ndim(z) == 0 else z
 
 

@@ -71,7 +71,7 @@ def _left():
         Label(r"$R\mathbf{v}\tilde{R}$", at=LEFT + 1.22 * rvw, colour="image"),
         Label(r"$\theta$", at=arc_midpoint(normal, THETA, radius=0.62, start=vw, center=LEFT), colour="angle"),
         Label(r"$\mathrm{Cl}(2)^+\cong\mathbb{C}$:  $\mathbf{e}_{12}^2=-1$", at=LEFT - 1.5 * E2_WORLD, size=0.9),
-        Label(r"$R=e^{-\mathbf{e}_{12}\theta/2}\ \leftrightarrow\ e^{-i\theta/2}$", at=LEFT - 2.0 * E2_WORLD,
+        Label(r"$R=e^{-\mathbf{e}_{12}\theta/2}\ \leftrightarrow\ e^{i\theta/2}$", at=LEFT - 2.0 * E2_WORLD,
               size=0.8),
     ]
     return objects, labels

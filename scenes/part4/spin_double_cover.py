@@ -63,8 +63,8 @@ def so2_point(phi):
 def spin2_point(phi):
     """The rotor exp(−e12 φ/2) drawn above SO(2): over the base point at angle φ, offset around the tube
     by the rotor's half angle, so φ and φ + 2π (R and −R) sit on opposite sides.  Also its hemisphere sign."""
-    z = clifford.even_cl2_to_complex(rotor2(phi))  # cos φ/2 − i sin φ/2
-    c, s = np.real(z), -np.imag(z)
+    z = clifford.even_cl2_to_complex(rotor2(phi))  # e^{iφ/2} = cos φ/2 + i sin φ/2
+    c, s = np.real(z), np.imag(z)
     radius = 1.0 + LOOP_OFFSET * c
     phi = np.asarray(phi, dtype=float)
     pts = np.stack([radius * np.cos(phi), radius * np.sin(phi), LOOP_HEIGHT + LOOP_OFFSET * s], axis=-1)

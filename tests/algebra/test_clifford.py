@@ -16,6 +16,7 @@ import scipy.linalg
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from pipeline.algebra import complex2d
 from pipeline.algebra.clifford import (
     QUATERNION_UNITS_IN_CL3,
     Algebra,
@@ -524,9 +525,11 @@ def test_stacked_products_broadcast_like_loops():
 def test_even_cl2_is_the_complex_numbers():
     alg = Algebra(2)
     i = complex_to_even_cl2(1j)
-    np.testing.assert_array_equal(i.coeffs, alg.blade("e12").coeffs)
+    e1, e2 = alg.basis_vectors()
+    np.testing.assert_array_equal(i.coeffs, (e2 * e1).coeffs)  # i = e2e1 = −e12
+    np.testing.assert_array_equal(i.coeffs, -alg.blade("e12").coeffs)
     np.testing.assert_array_equal((i * i).coeffs, alg.scalar(-1).coeffs)
-    # product table on the basis {1, e12}
+    # product table on the basis {1, i}
     for a, b in itertools.product([1, 1j], repeat=2):
         np.testing.assert_array_equal(
             (complex_to_even_cl2(a) * complex_to_even_cl2(b)).coeffs, complex_to_even_cl2(a * b).coeffs
@@ -536,11 +539,54 @@ def test_even_cl2_is_the_complex_numbers():
     w = rng.standard_normal(1000) + 1j * rng.standard_normal(1000)
     _close((complex_to_even_cl2(z) * complex_to_even_cl2(w)).coeffs, complex_to_even_cl2(z * w).coeffs, 1e-12)
     np.testing.assert_array_equal(even_cl2_to_complex(complex_to_even_cl2(z)), z)
-    assert even_cl2_to_complex(alg.scalar(2) + alg.blade("e12") * 3) == 2 + 3j
-    # vectors: (x e1 + y e2) (a + b e12) is the vector of (x + i y)(a + i b): rotation by arg(w)
+    assert even_cl2_to_complex(alg.scalar(2) + alg.e(2, 1) * 3) == 2 + 3j
+    assert even_cl2_to_complex(alg.scalar(2) + alg.blade("e12") * 3) == 2 - 3j
+    # vectors: φ(w) (x e1 + y e2) is the vector of w (x + i y): left multiplication turns by arg(w)
     v = alg.vector(np.stack([z.real, z.imag], axis=-1))
-    rotated = (v * complex_to_even_cl2(w)).vector_coefficients()
-    _close(rotated, np.stack([(z * w).real, (z * w).imag], axis=-1), 1e-12)
+    rotated = (complex_to_even_cl2(w) * v).vector_coefficients()
+    _close(rotated, np.stack([(w * z).real, (w * z).imag], axis=-1), 1e-12)
+
+
+def test_i_is_e2e1_in_the_oracles():
+    """The image of i is the product e2 e1 as the kingdon and clifford packages compute it."""
+    alg = Algebra(2)
+    i = complex_to_even_cl2(1j)
+    k = KingdonOracle(alg)
+    ke1, ke2 = k.k.vector([1.0, 0.0]), k.k.vector([0.0, 1.0])
+    _close(k.back(ke2 * ke1, 1)[0], i.coeffs, 1e-15)
+    c = CliffordOracle(alg)
+    ce1, ce2 = c.to(alg.e(1).coeffs), c.to(alg.e(2).coeffs)
+    _close(c.back(ce2 * ce1), i.coeffs, 1e-15)
+
+
+@given(st.floats(-4 * np.pi, 4 * np.pi))
+@settings(max_examples=60, deadline=None)
+def test_cl2_rotor_is_part_one_half_angle_pair(theta):
+    """exp(−e12 θ/2) ↦ e^{iθ/2} = a + ib of complex2d.from_angle(θ), and its sandwich (computed by kingdon)
+    is Part I's frame R2(a, b)."""
+    alg = Algebra(2)
+    R = rotor(alg.blade("e12"), theta)
+    a, b = complex2d.from_angle(theta)
+    assert abs(even_cl2_to_complex(R) - (a + 1j * b)) < 1e-14
+    _close(complex_to_even_cl2(a + 1j * b).coeffs, R.coeffs, 1e-14)
+    k = KingdonOracle(alg)
+    kR = k.to(complex_to_even_cl2(a + 1j * b))
+    frame = np.stack([k.back(kR * k.k.vector(col) * ~kR, 1)[0, 1:3] for col in np.eye(2)], axis=-1)
+    _close(frame, complex2d.frame_matrix([a, b]), 1e-14)
+    _close(frame, complex2d.frame_matrix_from_angle(theta), 1e-14)
+
+
+def test_cl2_is_the_k_plane_of_cl3(quaternion):
+    """Under e1, e2 ⊂ Cl(3), the complex unit i = e2e1 is the quaternion k, and the Cl(2) rotor of θ is
+    the quaternion (cos θ/2, 0, 0, sin θ/2), the rotation by θ about e3 (pipeline.algebra.quaternion)."""
+    i2 = complex_to_even_cl2(1j)
+    k3 = quaternion_to_even_cl3([0.0, 0.0, 0.0, 1.0])
+    assert i2.coefficient("e12") == k3.coefficient("e12") == -1.0
+    theta = 1.1
+    z = even_cl2_to_complex(rotor(Algebra(2).blade("e12"), theta))
+    q3 = even_cl3_to_quaternion(rotor(Algebra(3).blade("e12"), theta))
+    _close(q3, [z.real, 0.0, 0.0, z.imag], 1e-15)
+    _close(q3, quaternion.from_axis_angle([0.0, 0.0, 1.0], theta), 1e-15)
 
 
 def _psi_units():

@@ -141,7 +141,7 @@ def test_spin2_covers_so2_twice():
     r, minus = m.rotor2(phi), m.rotor2(phi + 2 * np.pi)
     np.testing.assert_allclose(minus.coeffs, -r.coeffs, atol=1e-14)  # φ + 2π is −R
     np.testing.assert_allclose(clifford.versor_to_matrix(r), clifford.versor_to_matrix(minus), atol=1e-14)
-    np.testing.assert_allclose(clifford.even_cl2_to_complex(r), np.exp(-0.5j * phi), atol=1e-14)
+    np.testing.assert_allclose(clifford.even_cl2_to_complex(r), np.exp(0.5j * phi), atol=1e-14)  # i = e2e1
     np.testing.assert_allclose(m.so2_point(phi), np.stack([np.cos(phi), np.sin(phi), 0 * phi], axis=-1),
                                atol=1e-14)
     # Both lifts sit over the base point (same horizontal direction), on opposite sides of the tube.
@@ -170,7 +170,7 @@ def test_cl2_rotor_is_a_complex_number_turning_the_plane():
     e12 = m.CL2.blade("e12")
     assert (e12 * e12).allclose(m.CL2.scalar(-1.0))
     v, rv, z = m.cl2_rotation()
-    assert np.isclose(z, np.exp(-0.5j * m.THETA))
+    assert np.isclose(z, np.exp(0.5j * m.THETA))  # i = e2e1: Part I's a + ib
     turned = complex(*v) * np.exp(1j * m.THETA)  # the same rotation as complex multiplication
     np.testing.assert_allclose(rv, [turned.real, turned.imag], atol=1e-14)
     stage = REG.figures["part4/clifford_subalgebras"].stage(0)
