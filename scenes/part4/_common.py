@@ -12,9 +12,12 @@ Palette meaning in Part IV (on top of pipeline.palette):
 """
 
 import numpy as np
+import trimesh
+from scipy.spatial import ConvexHull
 
 from pipeline.algebra import clifford
 from pipeline.palette import Material, srgb_to_linear
+from pipeline.scene import Shape
 
 CL2 = clifford.Algebra(2)
 CL3 = clifford.Algebra(3)
@@ -42,3 +45,20 @@ def coords(v: clifford.Multivector) -> np.ndarray:
         raise ValueError(f"expected a vector, got grades {v.grades_present()}")
     return np.asarray(v.vector_coefficients(), dtype=float)
 
+
+
+def convex_solid(points, material, name: str = "convex_solid"):
+    """The convex hull of `points` (n, 3) as a flat-shaded closed mesh: each triangle has its own vertices
+    and its outward face normal (a translucent cell, a polyhedron), so edges stay crisp."""
+    pts = np.asarray(points, dtype=float)
+    hull = ConvexHull(pts)
+    verts, norms = [], []
+    for tri, eq in zip(hull.simplices, hull.equations, strict=True):
+        a, b, c = pts[tri]
+        if np.cross(b - a, c - a) @ eq[:3] < 0:  # wind every triangle outward
+            b, c = c, b
+        verts += [a, b, c]
+        norms += [eq[:3]] * 3
+    faces = np.arange(len(verts)).reshape(-1, 3)
+    mesh = trimesh.Trimesh(np.array(verts), faces, process=False, validate=False)
+    return Shape(mesh, material, np.array(norms, dtype=float), None, name)

@@ -11,7 +11,7 @@ from pipeline.figures import discover
 REG = discover()
 PART4 = {
     "part4/reflection": 1, "part4/two_reflections": 4, "part4/spin_double_cover": 2,
-    "part4/clifford_subalgebras": 1, "part4/rotation_4d": 6,
+    "part4/clifford_subalgebras": 1, "part4/rotation_4d": 5,
 }
 
 
@@ -206,26 +206,80 @@ def test_tesseract_has_16_vertices_and_32_unit_step_edges():
     np.testing.assert_allclose(np.linalg.norm(verts[edges[:, 0]] - verts[edges[:, 1]], axis=1), 2.0)
 
 
-@pytest.mark.parametrize("step", range(6))
+@pytest.mark.parametrize("step", range(5))
 def test_rotation_4d_is_a_rotation_preserving_the_tesseract(step):
     m = module("part4/rotation_4d")
-    p, q = m.rotation(step)
-    M = rotation4d.rotation_4d_matrix(p, q)
+    p, q = m.pair(step)
+    M = m.matrix(step)
+    np.testing.assert_allclose(M, rotation4d.rotation_4d_matrix(p, q), atol=1e-15)
     np.testing.assert_allclose(M.T @ M, np.eye(4), atol=1e-14)
     assert np.isclose(np.linalg.det(M), 1.0)
-    np.testing.assert_allclose(rotation4d.rotation_4d_matrix(-p, -q), M, atol=1e-15)
     verts, edges = m.tesseract()
     x4 = m.rotated(step)
-    np.testing.assert_allclose(x4, verts @ M.T, atol=1e-14)
-    np.testing.assert_allclose(rotation4d.rotate_4d(-p, -q, verts), x4, atol=1e-14)
-    np.testing.assert_allclose(np.linalg.norm(x4[edges[:, 0]] - x4[edges[:, 1]], axis=1), 2.0, atol=1e-13)
     # x ↦ p x q̄ written out with quaternion products.
     np.testing.assert_allclose(x4, quaternion.multiply(quaternion.multiply(p, verts), quaternion.conjugate(q)),
                                atol=1e-14)
-    # The rotation angles: α in the (1, i) plane, β in the (j, k) plane.
-    alpha, beta = m.ANGLES[step], m.BETA_RATIO * m.ANGLES[step]
-    np.testing.assert_allclose(M @ [1, 0, 0, 0], [np.cos(alpha), np.sin(alpha), 0, 0], atol=1e-14)
-    np.testing.assert_allclose(M @ [0, 0, 1, 0], [0, 0, np.cos(beta), np.sin(beta)], atol=1e-14)
+    np.testing.assert_allclose(np.linalg.norm(x4[edges[:, 0]] - x4[edges[:, 1]], axis=1), 2.0, atol=1e-13)
+    # The pair is recovered from the matrix (up to the sign of both): Spin(4) = SU(2) × SU(2) → SO(4).
+    pp, qq = rotation4d.isoclinic_decomposition(M)
+    sign = np.sign(pp @ p)
+    np.testing.assert_allclose(pp, sign * p, atol=1e-12)
+    np.testing.assert_allclose(qq, sign * q, atol=1e-12)
+
+
+def test_rotation_4d_steps_are_left_right_and_simple():
+    """p = e^{ia}, q = e^{ib} turns (1, i) by a − b and (j, k) by a + b (closed form, independent of the
+    pipeline): step 2 is left isoclinic, 3 right isoclinic, 4 = 2·3 fixes 1 (a 3D rotation about i),
+    5 fixes the (j, k) plane."""
+    m = module("part4/rotation_4d")
+    A = m.A
+
+    def closed_form(t1, t2):
+        M = np.eye(4)
+        M[np.ix_([0, 1], [0, 1])] = [[np.cos(t1), -np.sin(t1)], [np.sin(t1), np.cos(t1)]]
+        M[np.ix_([2, 3], [2, 3])] = [[np.cos(t2), -np.sin(t2)], [np.sin(t2), np.cos(t2)]]
+        return M
+
+    expected = [(0, 0), (A, A), (-A, A), (0, 2 * A), (2 * A, 0)]
+    for step, (t1, t2) in enumerate(expected):
+        np.testing.assert_allclose(m.matrix(step), closed_form(t1, t2), atol=1e-14)
+        np.testing.assert_allclose(m.plane_angles(step), (t1, t2), atol=1e-14)
+    p, q = m.pair(1)[0], m.pair(2)[1]
+    assert np.allclose(m.pair(1)[1], [1, 0, 0, 0]) and np.allclose(m.pair(2)[0], [1, 0, 0, 0])
+    L, R = rotation4d.left_isoclinic_matrix(p), rotation4d.right_isoclinic_matrix(q)
+    np.testing.assert_allclose(L @ R, R @ L, atol=1e-15)  # left and right commute
+    np.testing.assert_allclose(m.matrix(3), m.matrix(1) @ m.matrix(2), atol=1e-15)
+    # Step 4 is the 3D rotation by 2A about i on the vector part, as quaternion.rotate computes it.
+    v = np.random.default_rng(0).standard_normal((5, 3))
+    x = np.concatenate([np.zeros((5, 1)), v], axis=1)
+    np.testing.assert_allclose((x @ m.matrix(3).T)[:, 1:], quaternion.rotate(p, v), atol=1e-14)
+    # Step 5 fixes every point of the (j, k) plane.
+    jk = np.array([[0, 0, 0.3, -1.2], [0, 0, 1, 0]])
+    np.testing.assert_allclose(jk @ m.matrix(4).T, jk, atol=1e-15)
+
+
+def test_rotation_4d_shades_one_cell():
+    m = module("part4/rotation_4d")
+    verts, edges = m.tesseract()
+    inside, cell_edges = m.cell()
+    assert len(inside) == 8 and len(cell_edges) == 12
+    assert np.all(verts[inside, m.CELL_AXIS] == m.CELL_SIGN)
+    assert set(edges[cell_edges, 2]) == {0, 1, 2}  # a cube: edges along the other three directions
+    for step in (0, 2, 4):
+        stage = REG.figures["part4/rotation_4d"].stage(step)
+        (solid,) = shapes_of(stage, m.CELL)
+        pts, _ = m.project(m.rotated(step)[inside])
+        v = np.asarray(solid.mesh.vertices)
+        # the shaded solid is the hull of the cell's projected vertices: every vertex is one of them ...
+        assert np.min(np.linalg.norm(v[:, None] - pts[None], axis=2), axis=1).max() < 1e-12
+        # ... every projected vertex is a corner of it, and its faces are planar (the 6 faces of a cube
+        # under a central projection: the hull has 6 distinct face planes)
+        assert np.min(np.linalg.norm(pts[:, None] - v[None], axis=2), axis=1).max() < 1e-12
+        normals = np.round(solid.normals, 9)
+        assert len(np.unique(normals, axis=0)) == 6
+        # the volume is positive and the normals point outward
+        centre = pts.mean(axis=0)
+        assert np.all(np.einsum("ij,ij->i", v - centre, solid.normals) > 0)
 
 
 @pytest.mark.parametrize("step", [0, 3])
@@ -248,6 +302,6 @@ def test_rotation_4d_edges_are_the_projected_tesseract(step):
 
 
 def test_rotation_4d_keeps_one_camera():
-    stages = [REG.figures["part4/rotation_4d"].stage(k) for k in (0, 2, 5)]
+    stages = [REG.figures["part4/rotation_4d"].stage(k) for k in range(5)]
     for aspect in (16 / 9, 4 / 3):
         assert len({s.placed_camera(aspect).origin for s in stages}) == 1
