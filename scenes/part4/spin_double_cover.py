@@ -1,19 +1,27 @@
-"""Spin(N) → SO(N) is 2:1: R and −R are one rotation.
+"""Spin(N) → SO(N) is 2:1: a full turn of a frame lifts to a path from R to −R; only 4π closes it.
 
-Step 1, Spin(3): the rotor R = exp(−B θ/2) is a unit quaternion; in the ball picture (vector part,
-hemisphere colour) R and −R are antipodal points in opposite hemispheres, and both act on vectors as the
-same rotation (one frame).  Step 2, Spin(2): the rotors exp(−e12 φ/2) form a circle that runs twice around
-the circle SO(2) of rotations before closing; φ and φ + 2π (R and −R) lie over the same rotation.
+Steps 1–2, Spin(3) in the ball (a rotor is a unit quaternion via i = e3e2, j = e1e3, k = e2e1; drawn at
+its vector part, warm for scalar part ≥ 0, cool below, pipeline.geometry.ball): start at the rotor R of
+a frame (130° about n) and keep turning the frame about the axis m, R(t) = exp(−B_m t/2) R, B_m = I m.
+Step 1 runs t from 0 to 2π: the frame ρ(R(t)) is back where it started, but the rotor ends at −R,
+the antipode in the other hemisphere: the path is open.  Step 2 runs on to 4π and the path closes:
+the belt trick of Part I, seen in the group.  The same small triad ρ(R) = ρ(−R) stands at both ends.
+Step 3, Spin(2): the rotors exp(−e12 φ/2) form a circle that runs twice around the circle SO(2) of
+rotations before closing; φ and φ + 2π (R and −R) lie over the same rotation.
+One camera for all three steps.
 """
 
 import numpy as np
 
 from pipeline.algebra import clifford, projections
+from pipeline.geometry.ball import signed_pieces
 from pipeline.palette import NORTH, SOUTH
 from pipeline.scene import (
     Camera,
     Label,
     Stage,
+    angle_arc,
+    arc_midpoint,
     arrow,
     curve_tube,
     figure,
@@ -25,14 +33,19 @@ from pipeline.scene import (
 
 from ._common import CL2, CL3, unit
 
-# --- Spin(3): one rotor and its negative
-AXIS = unit([0.5, 0.2, 0.84])  # rotation axis n; B = I n is the plane of the rotation
+# --- Spin(3): a rotor, and the path of a frame turned on about m
+AXIS = unit([0.5, 0.2, 0.84])  # R turns the frame by THETA about n = AXIS
 THETA = np.radians(130.0)
-VIEW_AZIMUTH = -60.0
-TRIAD_AT = 2.7 * np.array([-np.sin(np.radians(VIEW_AZIMUTH)), np.cos(np.radians(VIEW_AZIMUTH)), 0.0])  # to the right
+TURN_AXIS = unit([-0.26, -0.91, 0.32])  # m: the frame keeps turning about m
+TURNS = (2 * np.pi, 4 * np.pi)  # how far the frame is turned in steps 1 and 2
+VIEW_AZIMUTH, VIEW_ELEVATION = -65.0, 20.0
+TRIAD_AT = 2.9 * np.array([-np.sin(np.radians(VIEW_AZIMUTH)), np.cos(np.radians(VIEW_AZIMUTH)), 0.0])
+SMALL = 0.32  # length of the small triads at R and −R
+HEMI = {1.0: "north", -1.0: "south"}
 
-# --- Spin(2) over SO(2)
+# --- Spin(2) over SO(2), drawn where the ball is
 LOOP_HEIGHT, LOOP_OFFSET = 1.15, 0.32  # the Spin(2) loop: a (2, 1) curve on a torus above the base circle
+SPIN2_AT = TRIAD_AT / 2 + np.array([0.0, 0.0, -0.8])  # centred in the shared view
 PAIRS = np.radians([30.0, 150.0, 270.0])  # rotation angles φ whose two rotors are shown
 
 
@@ -40,6 +53,17 @@ def rotor3():
     """R = exp(−B θ/2) in Cl(3,0), B the unit bivector dual to the axis (B = e123 n)."""
     bivector = (CL3.pseudoscalar() * CL3.vector(AXIS)).grade(2)
     return clifford.rotor(bivector, THETA)
+
+
+def turn_rotor(t):
+    """exp(−B_m t/2), B_m = e123 m: the rotor of turning by t about m (t may be an array)."""
+    bivector = (CL3.pseudoscalar() * CL3.vector(TURN_AXIS)).grade(2)
+    return clifford.rotor(bivector * np.ones(np.shape(t)), t)
+
+
+def path(t):
+    """The lifted path R(t) = exp(−B_m t/2) R in Spin(3), as unit quaternions (..., 4)."""
+    return clifford.even_cl3_to_quaternion(turn_rotor(t) * rotor3())
 
 
 def ball_points():
@@ -57,7 +81,7 @@ def rotor2(phi):
 def so2_point(phi):
     """Where the rotor of φ lands in SO(2): the image of e1 under its rotation (a point of the base circle)."""
     m = clifford.versor_to_matrix(rotor2(phi))
-    return np.concatenate([m[..., :, 0], np.zeros(np.shape(phi) + (1,))], axis=-1)
+    return SPIN2_AT + np.concatenate([m[..., :, 0], np.zeros(np.shape(phi) + (1,))], axis=-1)
 
 
 def spin2_point(phi):
@@ -68,34 +92,52 @@ def spin2_point(phi):
     radius = 1.0 + LOOP_OFFSET * c
     phi = np.asarray(phi, dtype=float)
     pts = np.stack([radius * np.cos(phi), radius * np.sin(phi), LOOP_HEIGHT + LOOP_OFFSET * s], axis=-1)
-    return pts, np.where(c >= 0, 1.0, -1.0)
+    return SPIN2_AT + pts, np.where(c >= 0, 1.0, -1.0)
 
 
-def _spin3():
+def _path_shapes(turn):
+    t = np.linspace(0.0, turn, int(240 * turn / (2 * np.pi)) + 1)
+    shapes = [curve_tube(pts, radius=0.022, material=HEMI[s]) for pts, s in signed_pieces(path(t))]
+    for tk in np.arange(0.5, turn / np.pi, 1.0) * np.pi:  # direction arrows at t = π/2, 3π/2, ...
+        a, b = projections.ball(path(np.array([tk - 0.06, tk + 0.06])))[0]
+        sign = projections.ball(path(tk))[1]
+        shapes.append(arrow(a, b + 0.08 * unit(b - a), radius=0.022, head_radius=0.06, material=HEMI[float(sign)]))
+    return shapes
+
+
+def _spin3(step):
+    turn = TURNS[step]
     (x, sx), (y, sy) = ball_points()
     frame = clifford.versor_to_matrix(rotor3())
-    hemis = {1.0: ("north", "north"), -1.0: ("south", "south")}
     objects = [
         shell(radius=1.0, thickness=0.01),
-        curve_tube(np.array([-1.0 * AXIS, 1.0 * AXIS]), radius=0.008, material="ghost"),
         marker((0, 0, 0), radius=0.03),
-        marker(x, radius=0.07, material=hemis[float(sx)][0]),
-        marker(y, radius=0.07, material=hemis[float(sy)][0]),
-        triad(np.eye(3), origin=TRIAD_AT, length=0.85, radius=0.016, style="ghost"),
+        *_path_shapes(turn),
+        marker(x, radius=0.06, material=HEMI[float(sx)]),
+        marker(y, radius=0.06, material=HEMI[float(sy)]),
+        triad(frame, origin=x, length=SMALL, radius=0.012),
+        triad(frame, origin=y, length=SMALL, radius=0.012),
         triad(frame, origin=TRIAD_AT, length=0.85, radius=0.028),
-        arrow(TRIAD_AT - 0.8 * AXIS, TRIAD_AT + 1.2 * AXIS, radius=0.016, material="axis"),
+        arrow(TRIAD_AT - 0.9 * TURN_AXIS, TRIAD_AT + 1.25 * TURN_AXIS, radius=0.016, material="axis"),
+        angle_arc(TURN_AXIS, turn, radius=0.62, center=TRIAD_AT - 0.35 * TURN_AXIS, start=frame[:, 0],
+                  tube_radius=0.014, pitch=0.16),
     ]
+    end = "-R" if step == 0 else "R"
     labels = [
-        Label(r"$R$", at=x + 0.2 * unit(x) + (0, 0, 0.08), colour=hemis[float(sx)][1]),
-        Label(r"$-R$", at=y + 0.22 * unit(y) - (0, 0, 0.08), colour=hemis[float(sy)][1]),
+        Label(r"$R$", at=x + 0.22 * unit(x) + (0, 0, 0.1), colour=HEMI[float(sx)]),
+        Label(r"$-R$", at=y + 0.26 * unit(y) - (0, 0, 0.1), colour=HEMI[float(sy)]),
         Label(r"$1$", at=(0.0, 0.0, -0.17), size=0.8),
-        Label(r"$\hat{\mathbf{n}}$", at=TRIAD_AT + 1.36 * AXIS, colour="axis"),
-        Label(r"$\rho(R) = \rho(-R)$", at=TRIAD_AT + (0, 0, -1.05), colour="ink"),
-        Label(r"Spin(3) $\cong S^3$", at=(0.0, 0.0, -1.36), colour="ink"),
+        Label(r"$\hat{\mathbf{m}}$", at=TRIAD_AT + 1.42 * TURN_AXIS, colour="axis"),
+        Label(r"$2\pi$" if step == 0 else r"$4\pi$", colour="angle",
+              at=arc_midpoint(TURN_AXIS, np.pi, radius=0.62, center=TRIAD_AT - 0.35 * TURN_AXIS,
+                              start=frame[:, 0], outset=0.2)),
+        Label(r"$\rho(R) = \rho(-R)$", at=TRIAD_AT + (0, 0, -1.25), colour="ink"),
+        Label(r"Spin(3) $\cong S^3$", at=(0.0, 0.0, -1.3), colour="ink"),
     ]
-    return Stage(objects=objects, labels=labels,
-                 camera=Camera.looking_at(target=TRIAD_AT / 2, azimuth=VIEW_AZIMUTH, elevation=18),
-                 caption=f"θ = {np.degrees(THETA):.0f}°: R and −R are antipodal, in opposite hemispheres: one rotation")
+    caption = ("turn the frame 2π about m: the frame is back, the rotor has run from R to −R: open"
+               if step == 0 else
+               f"turn on to 4π: the path closes at {end}; a loop in Spin(3) needs 4π (the belt trick)")
+    return objects, labels, caption
 
 
 def _spin2():
@@ -103,27 +145,39 @@ def _spin2():
     loop, sign = spin2_point(phi)
     colours = np.where(sign[:, None] > 0, NORTH, SOUTH)
     objects = [
-        great_circle((0, 0, 1), radius=1.0, tube_radius=0.03, material="curve"),
+        great_circle((0, 0, 1), radius=1.0, center=SPIN2_AT, tube_radius=0.03, material="curve"),
         curve_tube(loop, radius=0.03, closed=True, colours=colours),
     ]
-    labels = [Label("SO(2)", at=(1.0, -1.0, -0.05), colour="ink"),
-              Label("Spin(2)", at=(-1.5, -0.45, LOOP_HEIGHT + 0.2), colour="ink")]
+    labels = [Label("SO(2)", at=SPIN2_AT + (1.0, -1.0, -0.05), colour="ink"),
+              Label("Spin(2)", at=SPIN2_AT + (-1.5, -0.45, LOOP_HEIGHT + 0.2), colour="ink")]
     for k, f in enumerate(PAIRS):
         base = so2_point(f)
         objects.append(marker(base, radius=0.06))
         for g, name in ((f, r"$R$"), (f + 2 * np.pi, r"$-R$")):
             p, s = spin2_point(g)
-            objects += [marker(p, radius=0.065, material="north" if s > 0 else "south"),
+            objects += [marker(p, radius=0.065, material=HEMI[float(s)]),
                         curve_tube(np.array([p, base]), radius=0.007, material="ghost")]
             if k == 0:
-                labels.append(Label(name, at=p + 0.22 * unit(p - [0, 0, LOOP_HEIGHT]) * [1, 1, 0] + (0, 0, 0.1),
-                                    colour="north" if s > 0 else "south"))
-    labels.append(Label(r"$\rho(\pm R)$", at=so2_point(PAIRS[0]) * 1.33 - (0, 0, 0.1), colour="ink", size=0.9))
-    return Stage(objects=objects, labels=labels,
-                 camera=Camera.looking_at(target=(0, 0, 0.6), azimuth=-75, elevation=28),
-                 caption="Spin(2) wraps twice around SO(2): φ and φ + 2π (R and −R) are one rotation")
+                out = (p - SPIN2_AT - [0, 0, LOOP_HEIGHT]) * [1, 1, 0]
+                labels.append(Label(name, at=p + 0.22 * unit(out) + (0, 0, 0.1), colour=HEMI[float(s)]))
+    labels.append(Label(r"$\rho(\pm R)$", at=SPIN2_AT + (so2_point(PAIRS[0]) - SPIN2_AT) * 1.33 - (0, 0, 0.1),
+                        colour="ink", size=0.9))
+    return objects, labels, "Spin(2) wraps twice around SO(2): φ and φ + 2π (R and −R) are one rotation"
 
 
-@figure("part4/spin_double_cover", title="The double cover: R and −R are the same rotation", steps=2)
+def _scene(step):
+    return _spin3(step) if step < 2 else _spin2()
+
+
+def camera():
+    """One camera for all steps, fitted to what every step shows."""
+    view = Camera.looking_at(target=(0.0, 0.0, 0.0), azimuth=VIEW_AZIMUTH, elevation=VIEW_ELEVATION)
+    pts = np.concatenate([Stage(objects=o, labels=lab, camera=view).fit_points()
+                          for o, lab, _ in (_scene(k) for k in range(3))])
+    return Camera.looking_at(target=(0.0, 0.0, 0.0), azimuth=VIEW_AZIMUTH, elevation=VIEW_ELEVATION, frame=pts)
+
+
+@figure("part4/spin_double_cover", title="The double cover: R and −R are the same rotation", steps=3)
 def spin_double_cover(step):
-    return _spin3() if step == 0 else _spin2()
+    objects, labels, caption = _scene(step)
+    return Stage(objects=objects, labels=labels, camera=camera(), caption=caption)

@@ -2,16 +2,19 @@
 
 x ↦ −m x m ↦ −n(−m x m)n = (nm) x (mn).  The rotor R = nm = m·n + n∧m = cos α − B̂ sin α
 (B̂ the unit bivector of m∧n) turns the m∧n plane by 2α about the mirrors' common line.
-The mirrors are upright plates meeting along the z axis; x lies in the xy plane, on the floor.
+The mirrors are upright plates meeting along the z axis (drawn: the rotation axis); x lies in the xy
+plane, the plane of B̂ (drawn as a translucent disc, B̂ = m∧n / |m∧n|, oriented from m to n).
 Steps: the mirrors, then the first reflection, then the second (α = 50°); then α = 70°.
 """
+
+from dataclasses import replace
 
 import numpy as np
 
 from pipeline.algebra import clifford
-from pipeline.scene import Camera, Label, Stage, angle_arc, arc_midpoint, arrow, curve_tube, figure, plate
+from pipeline.scene import Camera, Label, Stage, angle_arc, arc_midpoint, arrow, curve_tube, disc, figure, plate
 
-from ._common import IMAGE, MIDWAY, MIRROR_M, MIRROR_N, coords, vec
+from ._common import CL3, IMAGE, MIDWAY, MIRROR_M, MIRROR_N, PLANE, coords, vec
 
 STEPS = 4
 Z = np.array([0.0, 0.0, 1.0])  # the mirrors' intersection line: the rotation axis
@@ -20,8 +23,23 @@ X = np.array([np.cos(X_ANGLE), np.sin(X_ANGLE), 0.0])  # the vector reflected tw
 FIRST_PLANE = 0.0  # direction (angle in the xy plane) of the first mirror; the second is at +α
 ALPHAS = np.radians([50.0, 50.0, 50.0, 70.0])  # angle between the mirrors, per step
 SHOWN = (0, 1, 2, 2)  # how many reflections each step shows
-MIRROR_WIDTH, MIRROR_HEIGHT, MIRROR_SINK = 2.3, 0.5, 0.07  # upright plates standing on the floor
-NORMAL_AT, NORMAL_Z = 0.8, 0.22  # where the normals stand on their mirrors
+MIRROR_WIDTH, MIRROR_HEIGHT, MIRROR_SINK = 2.3, 0.95, 0.07  # upright plates standing on the floor
+NORMAL_AT, NORMAL_Z = 0.8, 0.45  # where the normals stand on their mirrors
+
+
+AXIS_TOP = 1.35  # the drawn rotation axis runs from the floor to here
+PLANE_RADIUS = 1.3
+VIEW_AZIMUTH, VIEW_ELEVATION = -55.0, 24.0  # m, n and x all seen well across the line of sight
+PLANE_LOOK = replace(PLANE, opacity=0.2)  # faint: B̂ under the vectors
+
+
+def bivector_plane(alpha):
+    """B̂ = m∧n / |m∧n| in Cl(3,0), and the unit normal of its plane (the dual axis, −I B̂ = m × n / |m × n|)."""
+    m, n = (vec(v) for v in mirrors(alpha))
+    wedge = m ^ n
+    unit_b = wedge * (1.0 / np.sqrt(-(wedge * wedge).scalar))
+    axis = (unit_b * CL3.pseudoscalar() * -1.0).grade(1)  # B̂ = I a  ⇔  a = −I B̂
+    return unit_b, coords(axis)
 
 
 def horizontal(angle) -> np.ndarray:
@@ -60,18 +78,25 @@ def scene(alpha, shown):
         mirror(FIRST_PLANE, MIRROR_M),
         mirror(FIRST_PLANE + alpha, MIRROR_N),
         # Each normal stands on its mirror, on the far side of the axis from the vectors.
-        arrow(foot_m, foot_m + 0.5 * m, radius=0.018, material="axis"),
-        arrow(foot_n, foot_n + 0.5 * n, radius=0.018, material="axis"),
-        angle_arc(Z, alpha, radius=0.45, start=back_m, tube_radius=0.01),
+        arrow(foot_m, foot_m + 0.5 * m, radius=0.022, material="axis"),
+        arrow(foot_n, foot_n + 0.5 * n, radius=0.022, material="axis"),
+        angle_arc(Z, alpha, radius=0.55, start=back_m, center=NORMAL_Z * Z, tube_radius=0.016),
         arrow((0, 0, 0), X, radius=0.028, material="curve"),
+        disc((0, 0, 0), normal=Z, radius=PLANE_RADIUS, thickness=0.008, material=PLANE_LOOK),
+        arrow(-MIRROR_SINK * Z, AXIS_TOP * Z, radius=0.014, material="marker"),
     ]
     labels = [
         Label(r"$\mathbf{m}$", at=foot_m + 0.66 * m, colour="axis"),
         Label(r"$\mathbf{n}$", at=foot_n + 0.66 * n, colour="axis"),
-        Label(r"$\alpha$", at=arc_midpoint(Z, alpha, radius=0.3, start=back_m), colour="angle", size=0.9),
+        Label(r"$\alpha$", at=arc_midpoint(Z, alpha, radius=0.55, start=back_m, center=NORMAL_Z * Z, outset=0.14),
+              colour="angle", size=0.9),
         Label(r"$\mathbf{x}$", at=1.15 * X, colour="vector"),
-        Label("⊥ m", at=tag * back_m + 0.5 * MIRROR_HEIGHT * Z, colour="mirror", size=0.8),
-        Label("⊥ n", at=tag * back_n + 0.5 * MIRROR_HEIGHT * Z, colour="mirror", size=0.8),
+        # each mirror's name above its far end
+        Label("mirror ⊥ m", at=(tag - 0.15) * back_m + (MIRROR_HEIGHT + 0.05) * Z, colour="mirror", size=0.9),
+        Label("mirror ⊥ n", at=(tag - 0.15) * back_n + (MIRROR_HEIGHT + 0.05) * Z, colour="mirror", size=0.9),
+        Label("rotation axis", at=(AXIS_TOP + 0.14) * Z, colour="ink", size=0.85),
+        Label(r"plane of $\hat{B}$", at=PLANE_RADIUS * horizontal(-0.5 * np.pi + 0.35) + (0, 0, -0.1), colour="axis",
+              size=0.85),
     ]
     if shown >= 1:
         objects += [arrow((0, 0, 0), once, radius=0.028, material=MIDWAY),
@@ -89,12 +114,12 @@ def scene(alpha, shown):
     return objects, labels
 
 
-def camera(alpha):
-    """The camera fitted to the complete picture at this α (so the build-up steps do not jump)."""
-    objects, labels = scene(alpha, 2)
-    view = Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=60)
-    whole = Stage(objects=objects, labels=labels, camera=view).fit_points()
-    return Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=60, frame=whole)
+def camera():
+    """One camera for every step: fitted to the complete picture at both mirror angles."""
+    view = Camera.looking_at(target=(0, 0, 0), azimuth=VIEW_AZIMUTH, elevation=VIEW_ELEVATION)
+    whole = np.concatenate([Stage(objects=o, labels=lab, camera=view).fit_points()
+                            for o, lab in (scene(a, 2) for a in sorted(set(ALPHAS)))])
+    return Camera.looking_at(target=(0, 0, 0), azimuth=VIEW_AZIMUTH, elevation=VIEW_ELEVATION, frame=whole)
 
 
 @figure("part4/two_reflections", title="Two reflections make a rotation by twice the mirrors' angle",
@@ -109,4 +134,4 @@ def two_reflections(step):
         f"then ⊥ n: x ↦ (nm) x (mn), turned by 2α = {2 * deg:.0f}° about the mirrors' line",
         f"α = {deg:.0f}°: the rotor R = nm = cos α − B̂ sin α turns x by 2α = {2 * deg:.0f}°",
     )
-    return Stage(objects=objects, labels=labels, camera=camera(alpha), caption=captions[step])
+    return Stage(objects=objects, labels=labels, camera=camera(), caption=captions[step])

@@ -5,13 +5,13 @@ import importlib
 import numpy as np
 import pytest
 
-from pipeline.algebra import clifford, quaternion, rotation4d
+from pipeline.algebra import clifford, projections, quaternion, rotation4d
 from pipeline.figures import discover
 
 REG = discover()
 PART4 = {
-    "part4/reflection": 1, "part4/two_reflections": 4, "part4/spin_double_cover": 2,
-    "part4/clifford_subalgebras": 1, "part4/rotation_4d": 5,
+    "part4/reflection": 1, "part4/two_reflections": 4, "part4/spin_double_cover": 3,
+    "part4/clifford_subalgebras": 1, "part4/rotation_4d": 5, "part4/pin_odd": 1,
 }
 
 
@@ -74,6 +74,14 @@ def test_reflection_is_the_householder_reflection():
     assert has_arrow(stage, np.zeros(3), m.X, "curve")
     assert has_arrow(stage, np.zeros(3), r, m.IMAGE)
     assert has_arrow(stage, np.zeros(3), 0.75 * m.NORMAL, "axis")
+    # The split x = (x·n) n + (x − (x·n) n): the first part flips, the second (in the mirror) stays.
+    along, inside = m.split()
+    np.testing.assert_allclose(along + inside, m.X, atol=1e-15)
+    assert np.isclose(inside @ m.NORMAL, 0.0, atol=1e-15)
+    assert np.linalg.norm(np.cross(along, m.NORMAL)) < 1e-15
+    np.testing.assert_allclose(r, inside - along, atol=1e-14)
+    assert has_arrow(stage, np.zeros(3), inside, "marker")
+    assert has_arrow(stage, inside, m.X, "axis") and has_arrow(stage, inside, r, "axis")
     # The mirror plate lies in the plane through 0 perpendicular to n.
     (mirror,) = shapes_of(stage, m.MIRROR_M)
     heights = np.asarray(mirror.mesh.vertices) @ m.NORMAL
@@ -110,8 +118,29 @@ def test_two_reflections_rotate_by_twice_the_mirror_angle(step):
         assert np.abs(np.asarray(plate.mesh.vertices) @ normal).max() <= 0.0075 + 1e-12
 
 
+@pytest.mark.parametrize("alpha", np.radians([50.0, 70.0]))
+def test_two_reflections_bivector_is_the_mirrors_plane(alpha):
+    """B̂ = m∧n/|m∧n| is a unit bivector (B̂² = −1) whose dual axis is the mirrors' common line, and the
+    rotor n m is cos α − B̂ sin α = exp(−B̂ α): x turns by 2α in the plane of B̂."""
+    m = module("part4/two_reflections")
+    mn, nn = m.mirrors(alpha)
+    b, axis = m.bivector_plane(alpha)
+    assert (b * b).allclose(m.CL3.scalar(-1.0))
+    np.testing.assert_allclose(axis, np.cross(mn, nn) / np.linalg.norm(np.cross(mn, nn)), atol=1e-14)
+    np.testing.assert_allclose(axis, m.Z, atol=1e-14)
+    rotor = clifford.rotor_from_reflections(m.vec(mn), m.vec(nn))
+    assert rotor.allclose(m.CL3.scalar(np.cos(alpha)) - b * np.sin(alpha), atol=1e-14)
+    assert rotor.allclose(clifford.rotor(b, 2 * alpha), atol=1e-14)
+    for k in range(len(m.ALPHAS)):
+        stage = REG.figures["part4/two_reflections"].stage(k)
+        assert has_arrow(stage, -m.MIRROR_SINK * m.Z, m.AXIS_TOP * m.Z, "marker")  # the drawn axis is the line
+        (plane,) = shapes_of(stage, m.PLANE_LOOK)
+        v = np.asarray(plane.mesh.vertices)
+        assert np.abs(v @ axis).max() <= 0.004 + 1e-12  # the disc lies in the plane of B̂, where x turns
+
+
 def test_two_reflections_build_up_keeps_one_camera():
-    stages = [REG.figures["part4/two_reflections"].stage(k) for k in range(3)]
+    stages = [REG.figures["part4/two_reflections"].stage(k) for k in range(4)]
     for aspect in (16 / 9, 4 / 3):  # one view for every step, whatever the preset's aspect
         assert len({s.placed_camera(aspect).origin for s in stages}) == 1
 
@@ -128,11 +157,45 @@ def test_spin3_r_and_minus_r_are_one_rotation_and_antipodal():
     np.testing.assert_allclose(y, -x, atol=1e-15)
     np.testing.assert_allclose(x, np.sin(m.THETA / 2) * m.AXIS, atol=1e-14)
     assert sx == 1.0 and sy == -1.0
-    stage = REG.figures["part4/spin_double_cover"].stage(0)
-    assert has_marker(stage, x, "north") and has_marker(stage, y, "south")
-    frame = clifford.versor_to_matrix(-r)  # the one triad drawn is the rotation of both
-    for col, mat in enumerate("TNB"):
-        assert has_arrow(stage, m.TRIAD_AT, m.TRIAD_AT + 0.85 * frame[:, col], mat)
+    frame = clifford.versor_to_matrix(-r)  # the triads drawn at R and at −R are the rotation of both
+    for step in (0, 1):
+        stage = REG.figures["part4/spin_double_cover"].stage(step)
+        assert has_marker(stage, x, "north") and has_marker(stage, y, "south")
+        for origin, length in ((m.TRIAD_AT, 0.85), (x, m.SMALL), (y, m.SMALL)):
+            for col, mat in enumerate("TNB"):
+                assert has_arrow(stage, origin, origin + length * frame[:, col], mat)
+
+
+def test_spin3_full_turn_lifts_to_a_path_from_r_to_minus_r():
+    """R(t) = exp(−B_m t/2) R: its rotation is R_m(t) ρ(R) (Rodrigues), it is at −R after 2π and back
+    at R only after 4π; in between it never returns to ±R."""
+    m = module("part4/spin_double_cover")
+    r = clifford.even_cl3_to_quaternion(m.rotor3())
+    t = np.linspace(0.0, 4 * np.pi, 401)
+    qs = m.path(t)
+    np.testing.assert_allclose(np.linalg.norm(qs, axis=1), 1.0, atol=1e-14)
+    np.testing.assert_allclose(qs, quaternion.multiply(quaternion.from_axis_angle(m.TURN_AXIS, t), r), atol=1e-14)
+    base = quaternion.to_matrix(r)
+    for tk in (0.7, 2.0, 2 * np.pi, 5.5):
+        turned = np.stack([rodrigues(m.TURN_AXIS, tk, base[:, c]) for c in range(3)], axis=1)
+        np.testing.assert_allclose(quaternion.to_matrix(m.path(tk)), turned, atol=1e-13)
+    np.testing.assert_allclose(m.path(2 * np.pi), -r, atol=1e-14)
+    np.testing.assert_allclose(m.path(4 * np.pi), r, atol=1e-14)
+    inner = np.abs(qs @ r)  # |<R(t), R>| = |cos(t/2)|: ±R only at t = 0, 2π, 4π
+    np.testing.assert_allclose(inner, np.abs(np.cos(t / 2)), atol=1e-13)
+    # The drawn path: step 1 runs from R to −R through the boundary (q0 = 0) once, step 2 returns to R.
+    (x, _), (y, _) = m.ball_points()
+    for step, turn in enumerate(m.TURNS):
+        stage = REG.figures["part4/spin_double_cover"].stage(step)
+        pieces = [s for s in stage.objects if s.name == "curve_tube" and s.material in ("north", "south")]
+        ends = [np.asarray(p.mesh.vertices) for p in pieces]
+        assert len(pieces) == (2 if step == 0 else 3)
+        end = projections.ball(m.path(turn))[0]  # −R after 2π, R after 4π
+        near = [min(np.linalg.norm(v - pt, axis=1).min() for v in ends) for pt in (x, y, end)]
+        assert max(near) < 0.03  # the tubes reach R, −R and the end of the turn
+    stages = [REG.figures["part4/spin_double_cover"].stage(k) for k in range(3)]
+    for aspect in (16 / 9, 4 / 3):
+        assert len({s.placed_camera(aspect).origin for s in stages}) == 1
 
 
 def test_spin2_covers_so2_twice():
@@ -142,21 +205,22 @@ def test_spin2_covers_so2_twice():
     np.testing.assert_allclose(minus.coeffs, -r.coeffs, atol=1e-14)  # φ + 2π is −R
     np.testing.assert_allclose(clifford.versor_to_matrix(r), clifford.versor_to_matrix(minus), atol=1e-14)
     np.testing.assert_allclose(clifford.even_cl2_to_complex(r), np.exp(0.5j * phi), atol=1e-14)  # i = e2e1
-    np.testing.assert_allclose(m.so2_point(phi), np.stack([np.cos(phi), np.sin(phi), 0 * phi], axis=-1),
+    np.testing.assert_allclose(m.so2_point(phi) - m.SPIN2_AT, np.stack([np.cos(phi), np.sin(phi), 0 * phi], axis=-1),
                                atol=1e-14)
     # Both lifts sit over the base point (same horizontal direction), on opposite sides of the tube.
     up, s_up = m.spin2_point(phi)
     down, s_down = m.spin2_point(phi + 2 * np.pi)
     for p in (up, down):
-        horizontal = p[:, :2] / np.linalg.norm(p[:, :2], axis=1, keepdims=True)
-        np.testing.assert_allclose(horizontal, m.so2_point(phi)[:, :2], atol=1e-12)
+        rel = (p - m.SPIN2_AT)[:, :2]
+        horizontal = rel / np.linalg.norm(rel, axis=1, keepdims=True)
+        np.testing.assert_allclose(horizontal, (m.so2_point(phi) - m.SPIN2_AT)[:, :2], atol=1e-12)
     np.testing.assert_array_equal(s_up, -s_down)
-    centre = np.stack([np.cos(phi), np.sin(phi), np.full_like(phi, m.LOOP_HEIGHT)], axis=-1)
+    centre = m.SPIN2_AT + np.stack([np.cos(phi), np.sin(phi), np.full_like(phi, m.LOOP_HEIGHT)], axis=-1)
     np.testing.assert_allclose(up - centre, -(down - centre), atol=1e-14)
     # The loop closes only after φ = 4π.
     assert np.linalg.norm(m.spin2_point(2 * np.pi)[0] - m.spin2_point(0.0)[0]) > 0.5
     np.testing.assert_allclose(m.spin2_point(4 * np.pi)[0], m.spin2_point(0.0)[0], atol=1e-14)
-    stage = REG.figures["part4/spin_double_cover"].stage(1)
+    stage = REG.figures["part4/spin_double_cover"].stage(2)
     for f in m.PAIRS:
         assert has_marker(stage, m.so2_point(f), "marker", tol=1e-12)
         for g in (f, f + 2 * np.pi):
@@ -305,3 +369,42 @@ def test_rotation_4d_keeps_one_camera():
     stages = [REG.figures["part4/rotation_4d"].stage(k) for k in range(5)]
     for aspect in (16 / 9, 4 / 3):
         assert len({s.placed_camera(aspect).origin for s in stages}) == 1
+
+
+# ------------------------------------------------------------------------------------------ Pin(2) → O(2)
+def test_pin_odd_components_cover_so2_and_the_reflections():
+    """Even elements ±R go to one rotation (det +1), odd elements ±n to one reflection (det −1), the
+    Householder reflection in the line ⊥ n; the product of two odd elements is even (a rotation)."""
+    m = module("part4/pin_odd")
+    M_r, M_mr, M_n, M_mn = m.images()
+    np.testing.assert_allclose(M_r, M_mr, atol=1e-15)
+    np.testing.assert_allclose(M_n, M_mn, atol=1e-15)
+    assert np.isclose(np.linalg.det(M_r), 1.0) and np.isclose(np.linalg.det(M_n), -1.0)
+    c, s = np.cos(m.PHI), np.sin(m.PHI)
+    np.testing.assert_allclose(M_r, [[c, -s], [s, c]], atol=1e-15)  # the rotation by φ
+    n = np.array([np.cos(m.PSI), np.sin(m.PSI)])
+    np.testing.assert_allclose(M_n, np.eye(2) - 2 * np.outer(n, n), atol=1e-15)  # x − 2(x·n) n
+    # parity: odd × odd is even and its matrix is the product (two reflections make a rotation)
+    n2 = m.unit_vector(0.4)
+    prod = n2 * m.unit_vector(m.PSI)
+    assert set(prod.grades_present()) <= {0, 2}
+    np.testing.assert_allclose(clifford.versor_to_matrix(prod), clifford.versor_to_matrix(n2) @ M_n, atol=1e-14)
+    # The top row: ±R at (cos φ/2, sin φ/2) (i = e2e1) and ±n at (cos ψ, sin ψ), antipodal pairs.
+    (r, mr), (nn, mnn) = m.pin_points()
+    np.testing.assert_allclose(r, [np.cos(m.PHI / 2), np.sin(m.PHI / 2)], atol=1e-15)
+    np.testing.assert_allclose(mr, -r, atol=0)
+    np.testing.assert_allclose(nn, n, atol=1e-15)
+    np.testing.assert_allclose(mnn, -n, atol=1e-15)
+    stage = REG.figures["part4/pin_odd"].stage(0)
+    assert has_marker(stage, m.where("even", m.TOP, r), "north")
+    assert has_marker(stage, m.where("even", m.TOP, mr), "south")
+    c_odd = m.where("odd", m.TOP, [0, 0])
+    assert has_arrow(stage, c_odd, m.where("odd", m.TOP, n), "axis")
+    assert has_arrow(stage, c_odd, m.where("odd", m.TOP, -n), "axis")
+    # Bottom: each image drawn at M e1 with its frame; the det −1 frame turns clockwise.
+    for column, M in (("even", M_r), ("odd", M_n)):
+        c0 = m.where(column, m.BOTTOM, [0, 0])
+        assert has_arrow(stage, c0, m.where(column, m.BOTTOM, M[:, 0]), "T")
+        assert has_arrow(stage, c0, m.where(column, m.BOTTOM, 0.7 * M[:, 1]), "N")
+        e1, e2 = (m.where(column, m.BOTTOM, M[:, k]) - c0 for k in (0, 1))
+        assert np.sign(np.cross(e1, e2) @ m.FACING) == np.sign(np.linalg.det(M))  # FACING points at the camera
