@@ -408,3 +408,14 @@ def test_pin_odd_components_cover_so2_and_the_reflections():
         assert has_arrow(stage, c0, m.where(column, m.BOTTOM, 0.7 * M[:, 1]), "N")
         e1, e2 = (m.where(column, m.BOTTOM, M[:, k]) - c0 for k in (0, 1))
         assert np.sign(np.cross(e1, e2) @ m.FACING) == np.sign(np.linalg.det(M))  # FACING points at the camera
+
+
+def test_rotation_4d_dials_show_the_plane_angles():
+    """Each dial's hand is the plane's first unit turned by the plane's angle, in the picture plane."""
+    m = module("part4/rotation_4d")
+    assert abs(m.RIGHT @ m.TOWARDS) < 1e-15 and abs(m.UP @ m.TOWARDS) < 1e-15
+    for step in range(m.STEPS):
+        stage = REG.figures["part4/rotation_4d"].stage(step)
+        for centre, angle, mat in zip(m.DIALS_AT, m.plane_angles(step), (m.EDGE_MATERIALS[0], "N"), strict=True):
+            hand = np.cos(angle) * m.RIGHT + np.sin(angle) * m.UP
+            assert has_arrow(stage, centre, centre + 0.95 * m.DIAL_RADIUS * hand, mat)
