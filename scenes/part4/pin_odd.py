@@ -13,6 +13,8 @@ component is a circle:
 R and −R (φ and φ + 2π) land on one rotation; n and −n on one reflection, x ↦ −n x n in the mirror ⊥ n.
 """
 
+from dataclasses import replace
+
 import numpy as np
 
 from pipeline.algebra import clifford
@@ -23,9 +25,10 @@ from ._common import CL2, MIRROR_M, coords
 PHI = np.radians(110.0)  # the rotation shown
 PSI = np.radians(35.0)  # the direction of the unit vector n shown
 RADIUS = 0.8
-COLUMNS = {"even": -1.45, "odd": 1.45}  # x of the two columns
+COLUMNS = {"even": -2.3, "odd": 2.3}  # x of the two columns
 TOP, BOTTOM = 1.35, -1.1  # z of Pin(2) and of O(2)
 FACING = np.array([0.0, -1.0, 0.0])  # every circle lies in an xz plane, facing the camera
+MIRROR_LINE = replace(MIRROR_M, opacity=1.0)  # the mirror ⊥ n in the plane: a line, drawn solid
 
 
 def where(column, row, xy):
@@ -80,7 +83,7 @@ def pin_odd():
     ]
     # Spin(2): ±R, both over one rotation.
     for p, name, mat in ((r, r"$R$", "north"), (mr, r"$-R$", "south")):
-        objects.append(marker(where("even", TOP, p), radius=0.07, material=mat))
+        objects.append(marker(where("even", TOP, p), radius=0.085, material=mat))
         labels.append(Label(name, at=where("even", TOP, 1.3 * p), colour=mat))
     # The odd part: ±n as arrows from the circle's centre, the mirror ⊥ n as a line.
     c = where("odd", TOP, [0.0, 0.0])
@@ -88,8 +91,8 @@ def pin_odd():
         objects.append(arrow(c, where("odd", TOP, p), radius=0.024, material=mat))
         labels.append(Label(name, at=where("odd", TOP, 1.28 * p), colour="axis"))
     perp = np.array([-n[1], n[0]])
-    objects.append(curve_tube(np.array([where("odd", TOP, -perp), where("odd", TOP, perp)]), radius=0.012,
-                              material=MIRROR_M))
+    objects.append(curve_tube(np.array([where("odd", TOP, -perp), where("odd", TOP, perp)]), radius=0.016,
+                              material=MIRROR_LINE))
     # O(2): each element at M e1, with its frame (M e1, M e2) from the centre.
     for column, M, what in (("even", M_r, r"$\rho(\pm R)$"), ("odd", M_n, r"$\rho(\pm\mathbf{n})$")):
         c = where(column, BOTTOM, [0.0, 0.0])
@@ -104,8 +107,8 @@ def pin_odd():
         objects.append(curve_tube(np.array([where("odd", TOP, p), where("odd", BOTTOM, M_n[:, 0])]),
                                   radius=0.006, material="ghost"))
     # the reflection's mirror: the line ⊥ n, fixed by ρ(n)
-    objects.append(curve_tube(np.array([where("odd", BOTTOM, -perp), where("odd", BOTTOM, perp)]), radius=0.012,
-                              material=MIRROR_M))
+    objects.append(curve_tube(np.array([where("odd", BOTTOM, -perp), where("odd", BOTTOM, perp)]), radius=0.016,
+                              material=MIRROR_LINE))
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=(0.0, 0.0, 0.1), azimuth=-90.0, elevation=6.0),
                  caption="±R give one rotation; ±n give one reflection x ↦ −n x n, its frame turned over")

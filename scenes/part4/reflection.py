@@ -21,9 +21,9 @@ _RIGHT = unit(np.cross(-_TOWARDS, [0.0, 0.0, 1.0]))
 _UP = np.cross(_RIGHT, -_TOWARDS)
 NORMAL = unit(0.74 * _RIGHT + 0.62 * _TOWARDS + 0.1 * _UP)  # the mirror's unit normal n
 IN_MIRROR = unit(_UP - (_UP @ NORMAL) * NORMAL - 0.25 * np.cross(NORMAL, _UP))  # a direction in the mirror
-ALONG, ACROSS = 0.75, 1.05  # x = ALONG n + ACROSS IN_MIRROR
+ALONG, ACROSS = 0.95, 0.75  # x = ALONG n + ACROSS IN_MIRROR
 X = ALONG * NORMAL + ACROSS * IN_MIRROR  # the vector reflected
-MIRROR_RADIUS = 1.15
+MIRROR_RADIUS = 0.95
 
 
 def reflected():
@@ -55,14 +55,14 @@ def reflection():
             marker(foot, radius=0.035),
         ],
         labels=[
-            Label(r"$\mathbf{x}$", at=X + 0.16 * unit(X), colour="vector"),
+            Label(r"$\mathbf{x}$", at=X + 0.18 * _RIGHT, colour="vector"),
             Label(r"$\mathbf{n}$", at=0.92 * NORMAL, colour="axis"),
-            Label(r"$-\mathbf{n}\mathbf{x}\mathbf{n}$", at=r + 0.2 * unit(r), colour="image"),
-            Label(r"$(\mathbf{x}\cdot\mathbf{n})\,\mathbf{n}$", at=foot + 0.5 * along + 0.22 * _UP + 0.3 * _RIGHT,
+            Label(r"$-\mathbf{n}\mathbf{x}\mathbf{n}$", at=r - 0.3 * _RIGHT, colour="image"),
+            Label(r"$(\mathbf{x}\cdot\mathbf{n})\,\mathbf{n}$", at=foot + 0.5 * along + 0.17 * _UP,
                   colour="axis", size=0.85),
-            Label(r"$-(\mathbf{x}\cdot\mathbf{n})\,\mathbf{n}$", at=foot - 0.5 * along + 0.22 * _UP - 0.4 * _RIGHT,
+            Label(r"$-(\mathbf{x}\cdot\mathbf{n})\,\mathbf{n}$", at=foot - 0.5 * along + 0.17 * _UP,
                   colour="axis", size=0.85),
-            Label(r"$\mathbf{x} - (\mathbf{x}\cdot\mathbf{n})\,\mathbf{n}$", at=0.5 * foot - 0.62 * _RIGHT,
+            Label(r"$\mathbf{x} - (\mathbf{x}\cdot\mathbf{n})\,\mathbf{n}$", at=0.45 * foot + 0.4 * _RIGHT,
                   colour="ink", size=0.85),
             Label("mirror ⊥ n", at=centre - 0.95 * MIRROR_RADIUS * unit(foot) + 0.3 * side, colour="mirror",
                   size=0.85),
