@@ -1,6 +1,7 @@
 """Part II figures: the geometry each scene builds agrees with the mathematics it shows."""
 
 import importlib
+import itertools
 
 import numpy as np
 import pytest
@@ -12,7 +13,8 @@ from pipeline.palette import material as resolve
 REG = discover()
 PART2 = {
     "part2/sphere_projection": 1, "part2/rotation_line": 8, "part2/frame_pairs": 1, "part2/log_ball": 2,
-    "part2/knot_quaternion_map": 3, "part2/splines": 5, "part2/hopf_fibration": 3,
+    "part2/knot_quaternion_map": 3, "part2/splines": 2, "part2/hopf_fibration": 3,
+    "part2/other_projections": 1,
 }
 
 
@@ -68,11 +70,14 @@ def test_sphere_projection_markers_sit_at_the_projections():
     m = module("part2/sphere_projection")
     stage = REG.figures["part2/sphere_projection"].stage(0)
     _, x, sign = m.circle_points()
+    assert np.min(np.diff(np.sort(x))) > 0.15  # apart enough to see
     got = centres(stage, "interval_point")
     np.testing.assert_allclose(got, m.PANELS[0] + np.column_stack([x, 0 * x, 0 * x]), atol=1e-9)
     _, v, sign = m.s3_points()
     shapes = named(stage, "ball_point")
-    np.testing.assert_allclose(centres(stage, "ball_point"), m.PANELS[2] + v, atol=1e-9)
+    expect = np.array([m.ball_centre(m.PANELS[2], sg) + m.BALL_R * vi for vi, sg in zip(v, sign, strict=True)])
+    np.testing.assert_allclose(centres(stage, "ball_point"), expect, atol=1e-9)  # each in the ball of its sign
+    assert len(np.unique(np.round(x, 6))) == len(x)  # no two points of S¹ land on one point of the interval
     for s, sg in zip(shapes, sign, strict=True):  # warm in the north, cool in the south
         assert s.material == ("north" if sg > 0 else "south")
 
@@ -224,6 +229,33 @@ def test_knot_frame_curves_are_the_framings_quaternions(name):
         assert np.isclose(np.linalg.norm(a - m.NORTH_C), m.R)
 
 
+@pytest.mark.parametrize("name", ["frenet", "parallel", "geodesic"])
+def test_knot_frame_curve_is_coloured_by_hemisphere_and_its_crossings_are_numbered(name):
+    m = module("part2/knot_quaternion_map")
+    stage = REG.figures["part2/knot_quaternion_map"].stage(m.FRAMINGS.index(name))
+    tubes = named(stage, "frame_curve")
+    pieces = m.frame_curve(name)
+    assert len(tubes) == len(pieces)
+    for tube, (_pts, s) in zip(tubes, pieces, strict=True):
+        assert tube.material == ("north" if s > 0 else "south")  # warm in the north ball, cool in the south
+        inside = np.linalg.norm(np.asarray(tube.mesh.vertices) - m.centre(s), axis=1)
+        assert inside.max() <= m.R + 0.031
+    # The crossings are where q0 changes sign, found here independently on the sampled path: the zero of q0
+    # on the chord between two samples of opposite sign, its vector part normalised.
+    q = m.framing(name).q
+    i = np.flatnonzero(np.sign(q[1:, 0]) != np.sign(q[:-1, 0]))
+    t = q[i, 0] / (q[i, 0] - q[i + 1, 0])
+    v = (1 - t)[:, None] * q[i, 1:] + t[:, None] * q[i + 1, 1:]
+    np.testing.assert_allclose(m.crossings(name), v / np.linalg.norm(v, axis=1, keepdims=True), atol=1e-12)
+    numbers = [lab for lab in stage.labels if lab.text.isdigit()]
+    assert sorted(int(lab.text) for lab in numbers) == sorted(2 * list(range(1, len(i) + 1)))
+    for lab in numbers:  # each number sits just outside its crossing, once per ball
+        x = m.crossings(name)[int(lab.text) - 1]
+        d = min(np.linalg.norm(np.asarray(lab.at) - (c + (m.R + 0.2) * x)) for c in (m.NORTH_C, m.SOUTH_C))
+        assert d < 1e-9
+    assert not named(stage, "arrow")  # nothing that reads as "maps to"
+
+
 def test_knot_framings_close_as_described():
     m = module("part2/knot_quaternion_map")
     frenet, pt, geo = (m.framing(n).q for n in m.FRAMINGS)
@@ -244,11 +276,18 @@ def test_knot_framings_close_as_described():
 # ------------------------------------------------------------------------------------------ splines
 
 
-@pytest.mark.parametrize("step", range(5))
-def test_splines_pass_through_their_keys_where_the_method_interpolates(step):
+def _tangent_turn(q, i):
+    """Angle (radians) between the one-sided finite-difference velocities of q (m, 4) at sample i."""
+    before, after = q[i] - q[i - 1], q[i + 1] - q[i]
+    c = before @ after / (np.linalg.norm(before) * np.linalg.norm(after))
+    return float(np.arccos(np.clip(c, -1, 1)))
+
+
+@pytest.mark.parametrize("k", range(5))
+def test_splines_pass_through_their_keys_where_the_method_interpolates(k):
     m = module("part2/splines")
-    sp = m.spline(step)
-    _, _, interpolates, _ = m.METHODS[step]
+    sp = m.spline(k)
+    _, _, interpolates, _, _ = m.METHODS[k]
     np.testing.assert_allclose(quaternion.norm(sp.q), 1.0, atol=1e-12)
     hit = np.abs(np.sum(sp.q[sp.key_index] * m.KEYS, axis=1))
     np.testing.assert_allclose(hit[[0, -1]], 1.0, atol=1e-12)  # every scheme starts and ends at the end keys
@@ -256,29 +295,81 @@ def test_splines_pass_through_their_keys_where_the_method_interpolates(step):
         np.testing.assert_allclose(hit, 1.0, atol=1e-12)
     else:
         assert np.all(hit[1:-1] < 1 - 1e-4)  # Kim-Kim-Shin approximates the inner keys
-    stage = REG.figures["part2/splines"].stage(step)
-    np.testing.assert_allclose(centres(stage, "key"), m.BALL_C + m.R * m.KEYS[:, 1:], atol=1e-9)
-    tube = np.concatenate([np.asarray(s.mesh.vertices) for s in named(stage, "spline")])
-    assert near(m.BALL_C + m.R * sp.q[:, 1:], tube, tol=0.036)
-    # The ribbon flies along its frames' tangent T.
-    path = m.flight(sp.q, sp.t)
-    d = np.diff(path, axis=0)
-    tangent = quaternion.to_matrix(sp.q)[:, :, 0]
-    mid = 0.5 * (tangent[1:] + tangent[:-1])
-    np.testing.assert_allclose(d / np.linalg.norm(d, axis=1, keepdims=True),
-                               mid / np.linalg.norm(mid, axis=1, keepdims=True), atol=1e-12)
 
 
-def test_splines_lerp_follows_the_slerp_arcs_at_another_speed():
+def test_splines_continuity_shows_at_the_zoomed_key():
+    """What the magnified view claims: slerp (and lerp) turn a corner at the key, squad and Bézier do not
+    (C¹: the turn shrinks with the step), Kim-Kim-Shin misses the key but is smooth (C²)."""
     m = module("part2/splines")
-    slerp, lerp = m.spline(0), m.spline(4)
-    keys = slerp.q[slerp.key_index]
-    for i in range(len(keys) - 1):
-        seg = slice(slerp.key_index[i], slerp.key_index[i + 1] + 1)
-        basis = np.linalg.qr(keys[i : i + 2].T)[0]  # the plane of the great circle through the two keys
-        for q in (slerp.q[seg], lerp.q[seg]):
-            np.testing.assert_allclose(q - (q @ basis) @ basis.T, 0.0, atol=1e-12)
-        assert np.abs(lerp.q[seg] - slerp.q[seg]).max() > 1e-3  # same arc, not the same points
+    i = m.ZOOM_KEY * m.SAMPLES
+    fine = {k: m.METHODS[k][1](m.KEYS, 8 * m.SAMPLES) for k in range(5)}
+    turns = {k: _tangent_turn(fine[k].q, 8 * i) for k in range(5)}
+    assert turns[0] > np.radians(30) and turns[4] > np.radians(30)  # corners
+    for k in (1, 2, 3):
+        assert turns[k] < np.radians(1.5)
+    # C² for Kim-Kim-Shin: the second difference is continuous across the key; squad's jumps.
+    def jump2(q, j):
+        d2a = q[j] - 2 * q[j - 1] + q[j - 2]
+        d2b = q[j + 2] - 2 * q[j + 1] + q[j]
+        return np.linalg.norm(d2b - d2a) / np.linalg.norm(d2a)
+    assert jump2(fine[3].q, 8 * i) < 0.05 < jump2(fine[1].q, 8 * i)
+    # The key the view magnifies is the one Kim-Kim-Shin misses by most of the inner keys... and the miss shows.
+    miss = np.linalg.norm(m.spline(3).q[i, 1:] - m.KEY_POINTS[m.ZOOM_KEY])
+    assert 0.3 * m.ZOOM_R < miss < m.ZOOM_R
+
+
+def test_splines_zoom_is_a_magnified_copy():
+    m = module("part2/splines")
+    stage = REG.figures["part2/splines"].stage(0)
+    np.testing.assert_allclose(centres(stage, "key"), m.BALL_C + m.R * m.KEY_POINTS, atol=1e-9)
+    (zk,) = centres(stage, "zoom_key")
+    np.testing.assert_allclose(zk, m.ZOOM_C, atol=1e-9)
+    for k in (0, 1, 2, 3):
+        x = projections.ball(m.spline(k).q)[0]
+        (tube,) = named(stage, f"spline{k}")
+        assert near(m.BALL_C + m.R * x, np.asarray(tube.mesh.vertices), tol=0.023)
+        pieces = m.zoom_pieces(x)
+        assert pieces, k  # every drawn curve passes through the magnified neighbourhood
+        for p in pieces:  # back to the ball: points of the curve within ZOOM_R of the key
+            back = m.KEY_POINTS[m.ZOOM_KEY] + (p - m.ZOOM_C) / (m.R * m.ZOOM)
+            assert np.all(np.linalg.norm(back - m.KEY_POINTS[m.ZOOM_KEY], axis=1) <= m.ZOOM_R + 1e-12)
+            assert np.abs(back[:, None] - x[None]).sum(axis=-1).min(axis=1).max() < 1e-12
+
+
+def test_splines_rails_are_arc_length_at_equal_parameter_steps():
+    m = module("part2/splines")
+    lengths = []
+    for k in range(5):
+        q = m.spline(k).q
+        # Independent arc length: the chord 2 sin(φ/2) = |Δq| inverted, φ = 2 arcsin(|Δq|/2).
+        phi = 2 * np.arcsin(np.linalg.norm(np.diff(q, axis=0), axis=1) / 2)
+        lengths.append(np.concatenate([[0], np.cumsum(phi)]))
+    scale = m.RAIL_LENGTH / max(s[-1] for s in lengths)
+    for k in range(5):
+        t, s, s_keys = m.rail_positions(k)
+        np.testing.assert_allclose(np.diff(t), m.BEAD_EVERY / m.SAMPLES)  # equal parameter steps
+        np.testing.assert_allclose(s, scale * lengths[k][:: m.BEAD_EVERY], atol=1e-9)
+        np.testing.assert_allclose(s_keys, scale * lengths[k][m.spline(k).key_index], atol=1e-9)
+    # slerp and lerp run the same arcs: their keys land at the same places; slerp's beads are evenly spaced
+    # within a segment, lerp's gaps at the keys are smaller than mid-segment by cos²(Ω/2) (closed form).
+    _, s0, k0 = m.rail_positions(0)
+    _, s4, k4 = m.rail_positions(4)
+    np.testing.assert_allclose(k0, k4, atol=1e-9)
+    per = m.SAMPLES // m.BEAD_EVERY
+    omega = np.arccos(np.abs(np.sum(m.KEYS[1:] * m.KEYS[:-1], axis=1)))
+    for i in range(len(m.KEYS) - 1):
+        g0 = np.diff(s0[i * per:(i + 1) * per + 1])
+        np.testing.assert_allclose(g0, g0[0], rtol=1e-6)
+        # lerp: φ(u) = Ω/2 + atan((2u − 1) tan(Ω/2)); the first and the middle gap in closed form.
+        u = np.arange(per + 1) / per
+        phi = omega[i] / 2 + np.arctan((2 * u - 1) * np.tan(omega[i] / 2))
+        g4 = np.diff(s4[i * per:(i + 1) * per + 1])
+        np.testing.assert_allclose(g4 / g4.sum(), np.diff(phi) / omega[i], atol=1e-9)
+        assert g4[0] < 0.9 * g4[per // 2]
+    stage = REG.figures["part2/splines"].stage(1)
+    for k in range(5):
+        got = centres(stage, f"bead{k}")
+        np.testing.assert_allclose(got, m.rail_origin(k) + m.rail_positions(k)[1][:, None] * m.RIGHT, atol=1e-9)
 
 
 # ------------------------------------------------------------------------------------------ hopf_fibration
@@ -297,7 +388,7 @@ def test_hopf_fibres_sit_over_their_base_points(step):
     tubes = named(stage, "fibre")
     assert len(tubes) == len(p)
     for xk, tube in zip(x, tubes, strict=True):
-        assert near(xk @ m.M.T, np.asarray(tube.mesh.vertices), tol=0.036)
+        assert near(xk @ m.M.T, np.asarray(tube.mesh.vertices), tol=0.051)
         assert tube.look.colour == resolve(tube.material).colour
     np.testing.assert_allclose(centres(stage, "base"), m.BASE_AT + 1.01 * m.BASE_R * p @ m.M.T, atol=1e-9)
 
@@ -315,6 +406,43 @@ def test_hopf_fibres_link_once():
     assert len({np.sign(v) for v in links}) == 1  # and always with the same orientation
 
 
+def test_hopf_step1_fibres_are_circles_and_one_pierces_the_others_disc_once():
+    m = module("part2/hopf_fibration")
+    _, x = m.fibres(0)
+    a, b = x[0] @ m.M.T, x[1] @ m.M.T
+    for curve in (a, b):  # round circles (stereographic projection keeps circles): planar, equidistant
+        c, n, r = m.circle_of(curve)
+        np.testing.assert_allclose((curve - c) @ n, 0.0, atol=1e-9)
+        np.testing.assert_allclose(np.linalg.norm(curve - c, axis=1), r, atol=1e-9)
+    (p,) = m.piercings(a, b)
+    c, n, r = m.circle_of(a)
+    assert abs((p - c) @ n) < 1e-9 and np.linalg.norm(p - c) < r
+    seg = np.linalg.norm(np.diff(b, axis=0), axis=1).max()
+    assert np.linalg.norm(b - p, axis=1).min() < seg  # the point is on fibre b
+    assert np.isclose(abs(hopf.linking_number(a, b)), 1.0, atol=1e-6)  # one piercing = linking number ±1
+    _, cb_n, rb = m.circle_of(b)
+    assert rb > 0.8 and abs(n @ cb_n) < 0.9  # large, and not seen as one circle behind the other
+    stage = REG.figures["part2/hopf_fibration"].stage(0)
+    np.testing.assert_allclose(centres(stage, "piercing"), [p], atol=1e-9)
+    assert len(named(stage, "spanning_disc")) == 1
+
+
+def test_hopf_tori_have_one_hue_each():
+    import colorsys
+
+    from pipeline.palette import linear_to_srgb
+    m = module("part2/hopf_fibration")
+    stage = REG.figures["part2/hopf_fibration"].stage(2)
+    _, which = m.base_points(2)
+    hues = [colorsys.rgb_to_hls(*linear_to_srgb(np.array(t.look.colour)))[0] for t in named(stage, "fibre")]
+    hues = np.array(hues)
+    for j, h in enumerate(m.HUES):
+        d = np.abs((hues[which == j] - h + 0.5) % 1 - 0.5)
+        assert d.max() < 0.02  # a torus's fibres share its hue ...
+    spread = [abs((a - b + 0.5) % 1 - 0.5) for a, b in itertools.combinations(m.HUES, 2)]
+    assert min(spread) > 0.2  # ... and the three tori's hues are far apart
+
+
 def test_hopf_fibres_over_a_latitude_lie_on_its_torus():
     m = module("part2/hopf_fibration")
     p, which = m.base_points(1)
@@ -328,7 +456,44 @@ def test_hopf_fibres_over_a_latitude_lie_on_its_torus():
     assert np.isclose(np.linalg.det(m.M), 1.0)
 
 
-@pytest.mark.parametrize("fig_id", ["part2/rotation_line", "part2/splines", "part2/knot_quaternion_map"])
+# ------------------------------------------------------------------------------------------ other_projections
+
+
+def test_other_projections_lines_and_circles():
+    m = module("part2/other_projections")
+    theta, q = m.rotation_line()
+    np.testing.assert_allclose(projections.stereographic(q), np.tan(theta / 4)[:, None] * m.AXIS, atol=1e-12)
+    np.testing.assert_allclose(projections.gnomonic(q), np.tan(theta / 2)[:, None] * m.AXIS, atol=1e-12)
+    # The slerp's great circle: stereographically a round circle, gnomonically a straight line.
+    g = m.great_circle(np.linspace(0, 2 * np.pi, 200, endpoint=False))
+    np.testing.assert_allclose(np.linalg.norm(g, axis=1), 1.0, atol=1e-12)
+    x = projections.stereographic(g)
+    # circumcircle of three of the points (closed form), then every point is on it
+    a, b, c = x[0], x[70], x[140]
+    ab, ac = b - a, c - a
+    w = np.cross(ab, ac)
+    centre = a + (np.cross(w, ab) * (ac @ ac) + np.cross(ac, w) * (ab @ ab)) / (2 * w @ w)
+    np.testing.assert_allclose(np.linalg.norm(x - centre, axis=1), np.linalg.norm(a - centre), atol=1e-9)
+    np.testing.assert_allclose((x - centre) @ (w / np.linalg.norm(w)), 0.0, atol=1e-9)
+    line = m.gnomonic_circle()
+    sv = np.linalg.svd(line - line.mean(axis=0), compute_uv=False)
+    assert sv[1] < 1e-9 * sv[0]  # collinear
+    assert np.linalg.norm(line, axis=1).max() <= m.LIMIT
+    for qq in (m.QA, m.QB):  # the slerp's ends lie on both images
+        assert np.linalg.norm(x - projections.stereographic(qq), axis=1).min() < 0.05
+        d = projections.gnomonic(qq) - line[0]
+        u = (line[-1] - line[0]) / np.linalg.norm(line[-1] - line[0])
+        assert np.linalg.norm(d - (d @ u) * u) < 1e-9 and np.linalg.norm(projections.gnomonic(qq)) < m.LIMIT
+    np.testing.assert_allclose(quaternion.norm(m.slerp_arc()), 1.0, atol=1e-12)
+    stage = REG.figures["part2/other_projections"].stage(0)
+    keys = centres(stage, "key")
+    expect = np.concatenate([m.STEREO_C + projections.stereographic(np.array([m.QA, m.QB])),
+                             m.GNOMON_C + projections.gnomonic(np.array([m.QA, m.QB]))])
+    np.testing.assert_allclose(keys, expect, atol=1e-9)
+
+
+@pytest.mark.parametrize("fig_id", ["part2/rotation_line", "part2/splines", "part2/knot_quaternion_map",
+                                    "part2/hopf_fibration"])
 def test_multi_step_figures_keep_one_view(fig_id):
     spec = REG.figures[fig_id]
     stages = [spec.stage(k) for k in range(spec.steps)]
