@@ -3,16 +3,17 @@
 Each framing of the knot (Frenet, parallel transport, geodesic reference) is a sign-continuous path of unit
 quaternions, drawn by the spherical projection: the part with q0 ≥ 0 in the northern ball, the part with
 q0 < 0 in the southern one.  The path passes from one ball to the other where it touches the boundary
-sphere (q0 = 0), at the same point of both spheres.  The knot's tube carries a stripe along N, so the
-framing's twist shows; the triad is the frame at t = 0.
+sphere (q0 = 0), at the same point of both spheres: the crossings are numbered 1, 2, ... in both balls.
+The path is coloured by hemisphere (warm north, cool south); the framing's own colour is the knot's stripe
+along N, so the framing's twist shows.  Black dots: t = 0 on the knot, q(0) in the ball.
 """
 
 import numpy as np
 
 from pipeline.algebra import curves, frames
-from pipeline.scene import Camera, Label, Stage, curve_tube, figure, frame_tube, marker, triad
+from pipeline.scene import Camera, Label, Stage, curve_tube, figure, frame_tube, marker
 
-from ._ball import ball_outline, signed_pieces, sphere_points, steady_camera
+from ._ball import ball_outline, hemisphere, signed_pieces, sphere_points, steady_camera
 
 KNOT = curves.torus_knot(p=2, q=3, R=1.0, r=0.4)
 T = np.linspace(0.0, 2 * np.pi, 361)  # one period, both ends (the last frame is compared with the first)
@@ -45,6 +46,13 @@ def frame_curve(name):
     return [(centre(s) + R * x, s) for x, s in signed_pieces(framing(name).q)]
 
 
+def crossings(name):
+    """Where the framing's path crosses q0 = 0, in the order it does: unit vector parts (k, 3).  Each is one
+    point of S³ on the boundary of both balls: the path leaves one ball there and enters the other."""
+    pieces = frame_curve(name)
+    return np.array([(a[-1] - centre(s)) / R for a, s in pieces[:-1]])
+
+
 def closing_angle(name):
     """The angle about T taking the frame at t = 0 to the frame at t = 2π (0 when the framing closes)."""
     f = framing(name).frames
@@ -69,31 +77,30 @@ def knot_quaternion_map(step):
     objects = [
         frame_tube(pts[:-1], fr.frames[:-1], radius=0.11, closed=True, material="curve", stripe=name,
                    stripe_radius=0.05),
-        triad(fr.frames[0], origin=pts[0], length=0.6, radius=0.026),
         ball_outline(NORTH_C, R, equator="north", tube_radius=0.012),
         ball_outline(SOUTH_C, R, equator="south", tube_radius=0.012),
         marker(NORTH_C, radius=0.03), marker(SOUTH_C, radius=0.03),
     ]
     pieces = frame_curve(name)
-    for p, _ in pieces:
-        objects.append(curve_tube(p, radius=0.03, material=name, name="frame_curve"))
-    for (a, sa), (_, sb) in zip(pieces[:-1], pieces[1:], strict=True):
-        x = (a[-1] - centre(sa)) / R  # the crossing point, on the boundary of both balls
-        objects += [marker(centre(sa) + R * x, radius=0.045, material="marker", name="crossing"),
-                    marker(centre(sb) + R * x, radius=0.045, material="marker", name="crossing")]
+    for p, s in pieces:  # coloured by hemisphere, like every ball of Part II
+        objects.append(curve_tube(p, radius=0.03, material=hemisphere(s), name="frame_curve"))
+    labels = [Label(NAMES[name], at=KNOT_AT + (0, 0, 1.2), colour=name),
+              Label(r"$t=0$", at=pts[0] + (0.05, 0, -0.5), colour="grey", size=0.75)]
+    for k, x in enumerate(crossings(name)):  # the same point of S³ (q0 = 0) on both boundary spheres
+        for c in (NORTH_C, SOUTH_C):
+            objects.append(marker(c + R * x, radius=0.045, material="marker", name="crossing"))
+            labels.append(Label(str(k + 1), at=c + (R + 0.2) * x, colour="ink", size=0.6))
     first, last = pieces[0][0][0], pieces[-1][0][-1]
-    objects += [marker(first, radius=0.075, material=name, name="start"),
-                marker(last, radius=0.06, material="marker", name="end")]
-    colour = name
+    objects += [marker(first, radius=0.075, material="marker", name="start"),
+                marker(last, radius=0.06, material="marker", name="end"),
+                marker(pts[0], radius=0.15, material="marker", name="knot_start")]
     alpha = np.degrees(closing_angle(name))
     closes = np.allclose(fr.q[0], fr.q[-1], atol=1e-6)
-    labels = [Label(NAMES[name], at=KNOT_AT + (0, 0, 1.2), colour=colour),
-              Label(r"$t=0$", at=pts[0] + (0.05, 0, -0.5), colour="grey", size=0.75)]
     if closes:
-        labels.append(Label(r"$q(0)=q(2\pi)$", at=first + (0.0, 0, 0.25), colour=colour, size=0.8))
+        labels.append(Label(r"$q(0)=q(2\pi)$", at=first + (0.0, 0, 0.25), colour="ink", size=0.8))
     else:
         end_text = r"$q(2\pi)=-q(0)$" if np.allclose(fr.q[0], -fr.q[-1], atol=1e-6) else r"$q(2\pi)$"
-        labels += [Label(r"$q(0)$", at=first + (0.0, 0, 0.25), colour=colour, size=0.8),
+        labels += [Label(r"$q(0)$", at=first + (0.0, 0, 0.25), colour="ink", size=0.8),
                    Label(end_text, at=last + (0.0, 0, -0.26), size=0.75)]
     labels += [
         Label(r"$q_0\geq 0$", at=NORTH_C + (0, 0, -R - 0.3), colour="north", size=0.85),
