@@ -3,7 +3,9 @@
 The fibre over a point p of S² is the great circle of all frames whose tangent is p, q_p (cos α/2, sin α/2 x̂);
 stereographic projection x = q/(1 + q0) turns great circles into circles.  Any two fibres link once; the
 fibres over a circle of latitude about x̂ fill a torus, and the tori over different latitudes nest.  Each
-fibre has its base point's colour on the small S² (hue: longitude, shade: latitude).
+fibre has its base point's colour on the small S²: one hue per latitude (so each torus has its own hue),
+the shade varying with longitude.  Step 1 spans one fibre by a translucent disc: the other fibre passes
+through it once, which is what linking once means.
 
 Drawn turned so the tori's common axis (the x axis) is vertical, with −x̂ up: world = M · (projected point),
 and the base S² turned the same way.
@@ -15,7 +17,7 @@ import numpy as np
 
 from pipeline.algebra import hopf, projections
 from pipeline.geometry.surfaces import torus
-from pipeline.scene import Camera, Label, Stage, curve_tube, figure, marker, palette, sphere, sphere_curve
+from pipeline.scene import Camera, Label, Stage, curve_tube, disc, figure, marker, palette, sphere, sphere_curve
 
 from ._ball import sphere_points, steady_camera
 
@@ -23,9 +25,9 @@ M = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, -1.0], [-1.0, 0.0, 0.0]])  # x̂ -> �
 SAMPLES = 240
 LATITUDES = (-1.05, -0.5, 0.08)  # latitudes about x̂ of the base circles (radians)
 COUNTS = (6, 8, 12)
-# Step 1's two base points, given by where they show on the drawn S² (facing the camera): p = Mᵀ w.
-PAIR = np.array([[0.5, -0.8, 0.35], [-0.45, -0.65, 0.6]]) @ M
-PAIR /= np.linalg.norm(PAIR, axis=1, keepdims=True)
+# Step 1's two base points: on the outermost latitude (so their fibres are as large as the view allows),
+# 120° apart in longitude on the side of the drawn S² that faces the camera.
+PAIR_LONGITUDES = np.radians([10.0, 130.0])
 HALF_OUTER = True  # step 3 draws half of the outer torus's fibres, so the inner tori show
 BASE_AT = np.array([3.9, 0.0, 0.9])  # the small S² of base points
 BASE_R = 0.75
@@ -33,19 +35,58 @@ STEPS = 3
 BASE_MAT = palette.Material("plastic", palette.srgb_to_linear("#ece9e2"), roughness=0.5)
 
 
-def colour_of(p):
-    """Linear RGB of a base point p (3,) on S²: hue from its longitude about x̂, lightness from its latitude."""
+HUES = (0.6, 0.36, 0.04)  # one hue family per latitude (blue inner, green middle, red outer torus)
+PAIR_HUES = (0.13, 0.78)  # step 1: gold and violet
+
+
+def colour_of(p, hue):
+    """Linear RGB of a base point p (3,) on S² in the hue family `hue`: lightness from its longitude about x̂,
+    so the fibres of one torus share a hue and neighbours still differ."""
     p = np.asarray(p, float) / np.linalg.norm(p)
     lon = np.arctan2(p[2], p[1]) % (2 * np.pi)
-    lat = np.arcsin(np.clip(p[0], -1, 1))
-    r, g, b = colorsys.hls_to_rgb(lon / (2 * np.pi), 0.5 + 0.22 * lat / (np.pi / 2), 0.75)
+    r, g, b = colorsys.hls_to_rgb(hue, 0.32 + 0.3 * (0.5 + 0.5 * np.cos(lon)), 0.8)
     return tuple(palette.srgb_decode(c) for c in (r, g, b))
+
+
+def pair_points():
+    """Step 1's two base points (2, 3)."""
+    lat = LATITUDES[-1]
+    return np.column_stack([np.full(2, np.sin(lat)), np.cos(lat) * np.cos(PAIR_LONGITUDES),
+                            np.cos(lat) * np.sin(PAIR_LONGITUDES)])
+
+
+def circle_of(x):
+    """Centre (3,), unit normal (3,) and radius of a planar circle sampled (unevenly, as a projected fibre
+    is) at x (n, 3): the plane by SVD, then the least-squares circle |p|² = 2 c·p + k in that plane (exact
+    for points on a circle)."""
+    mean = x.mean(axis=0)
+    _, _, vt = np.linalg.svd(x - mean)
+    e1, e2, normal = vt
+    uv = np.column_stack([(x - mean) @ e1, (x - mean) @ e2])
+    a = np.column_stack([2 * uv, np.ones(len(uv))])
+    (cu, cv, k), *_ = np.linalg.lstsq(a, np.sum(uv**2, axis=1), rcond=None)
+    return mean + cu * e1 + cv * e2, normal, float(np.sqrt(k + cu * cu + cv * cv))
+
+
+def piercings(disc_curve, curve):
+    """Points where the closed polyline `curve` (n, 3) passes through the flat disc bounded by the circle
+    `disc_curve` (m, 3): (k, 3).  One point for two circles that link once."""
+    c, n, r = circle_of(disc_curve)
+    d = (curve - c) @ n
+    nxt = np.roll(np.arange(len(curve)), -1)
+    out = []
+    for i in np.flatnonzero(np.sign(d) != np.sign(d[nxt])):
+        j = nxt[i]
+        p = curve[i] + d[i] / (d[i] - d[j]) * (curve[j] - curve[i])
+        if np.linalg.norm(p - c) < r:
+            out.append(p)
+    return np.array(out).reshape(-1, 3)
 
 
 def base_points(step):
     """The base points whose fibres are drawn at this step, (k, 3), and the latitude index of each (k,)."""
     if step == 0:
-        return PAIR, np.array([-1, -1])
+        return pair_points(), np.array([-1, -2])
     lats = LATITUDES[1:2] if step == 1 else LATITUDES
     counts = COUNTS[1:2] if step == 1 else COUNTS
     pts, which = [], []
@@ -98,17 +139,26 @@ def hopf_fibration(step):
     objects = [sphere(BASE_AT, BASE_R, material=BASE_MAT),
                sphere_curve(BASE_AT + BASE_R * latitude_points(0.0) @ M.T, radius=BASE_R, center=BASE_AT,
                             tube_radius=0.008, closed=True, material="ghost")]
-    for pk, xk in zip(p, x, strict=True):
-        colour = colour_of(pk)
+    for pk, xk, j in zip(p, x, which, strict=True):
+        colour = colour_of(pk, PAIR_HUES[-1 - j] if step == 0 else HUES[j if step == 2 else 1])
         mat = palette.Material("plastic", colour)
-        objects.append(curve_tube(xk @ M.T, radius=0.035, closed=True, material=mat, name="fibre"))
-        objects.append(marker(BASE_AT + BASE_R * 1.01 * (M @ pk), radius=0.06, material=mat, name="base"))
+        objects.append(curve_tube(xk @ M.T, radius=0.05 if step == 0 else 0.035, closed=True, material=mat,
+                                  name="fibre"))
+        objects.append(marker(BASE_AT + BASE_R * 1.01 * (M @ pk), radius=0.07, material=mat, name="base"))
     labels = [Label(r"$S^2$", at=BASE_AT + (0.0, 0, BASE_R + 0.3)),
               Label(r"$h(q)=R(q)\,\hat{\mathbf{x}}$", at=BASE_AT + (0.0, 0, -BASE_R - 0.3), size=0.8)]
+    if step == 0:  # the disc one fibre bounds: the other fibre passes through it exactly once
+        c, n, r = circle_of(x[0] @ M.T)
+        objects.append(disc(c, n, r, thickness=0.008, material=palette.Material(
+            "plastic", colour_of(p[0], PAIR_HUES[0]), roughness=0.5, opacity=0.3), name="spanning_disc"))
+        for pt in piercings(x[0] @ M.T, x[1] @ M.T):
+            objects.append(marker(pt, radius=0.085, material="marker", name="piercing"))
+            labels.append(Label("passes through once", at=pt + (0.0, 0.0, -0.45), colour="grey", size=0.75))
     if step >= 1:
-        for lat in (LATITUDES[1:2] if step == 1 else LATITUDES):
+        for j, lat in enumerate(LATITUDES[1:2] if step == 1 else LATITUDES):
+            ring = palette.Material("plastic", colour_of((0, 1, 0), HUES[j if step == 2 else 1]))
             objects.append(sphere_curve(BASE_AT + BASE_R * latitude_points(lat) @ M.T, radius=BASE_R,
-                                        center=BASE_AT, tube_radius=0.014, closed=True, material="curve"))
+                                        center=BASE_AT, tube_radius=0.014, closed=True, material=ring))
     if step == 1:
         objects.append(torus_shape(LATITUDES[1], "shell"))
     if step == 2:
@@ -119,7 +169,7 @@ def hopf_fibration(step):
         labels += [Label(r"fibre over $\hat{\mathbf{x}}$: through $\infty$", at=(0, 0, 3.1), colour="grey",
                          size=0.75)]
     captions = [
-        "two points of S², two fibres: great circles of S³ that project to linked circles",
+        "two fibres over two points of S²: one passes once through the other's disc",
         "the fibres over a circle of latitude fill a torus; each pair links once",
         "three latitudes: nested tori of fibres, all linked with each other and with the axis",
     ]
