@@ -12,8 +12,10 @@ from pipeline.scene import Camera, Label, Stage, curve_tube, disc, figure, great
 
 from ._ball import ball_outline, dashed, hemisphere, unit
 
-PANELS = np.array([[-2.75, 0.0, 0.0], [0.0, 0.0, 0.0], [2.75, 0.0, 0.0]])
-CIRCLE_ANGLES = np.radians([58.0, 142.0, 218.0, 300.0])
+PANELS = np.array([[-3.0, 0.0, 0.0], [-0.4, 0.0, 0.0], [2.75, 0.0, 0.0]])
+BALL_R = 0.78  # the two balls of the S³ panel
+BALL_SHIFT = 0.86  # their centres: panel centre ∓ BALL_SHIFT x̂ (north left, south right)
+CIRCLE_ANGLES = np.radians([40.0, 115.0, 200.0, 290.0])  # distinct x: no two land on one point
 SPHERE_DIRS = [(40.0, 35.0), (55.0, 200.0), (-35.0, 110.0), (-50.0, 300.0)]  # (latitude, longitude) degrees
 QUATS = quaternion.from_axis_angle(
     np.array([unit([1, 0.2, 0.9]), unit([-0.8, 0.1, 0.5]), unit([0.6, -0.3, -0.7]), unit([-0.5, 0.4, -0.6])]),
@@ -88,26 +90,36 @@ def sphere_panel(c):
     return objs, labels
 
 
+def ball_centre(c, sign):
+    """Centre of the S³ panel's ball for a sign of q0: the northern ball left, the southern right."""
+    return np.asarray(c, float) + (-BALL_SHIFT if sign >= 0 else BALL_SHIFT) * np.array([1.0, 0.0, 0.0])
+
+
 def ball_panel(c):
     _, x, sign = s3_points()
-    objs = ball_outline(c, 1.0)
-    objs.append(marker(c, radius=0.035, material="marker"))
+    objs = []
+    for s in (1.0, -1.0):
+        bc = ball_centre(c, s)
+        objs += ball_outline(bc, BALL_R, equator=hemisphere(s))
+        objs.append(marker(bc, radius=0.03, material="marker"))
     for xi, s in zip(x, sign, strict=True):
-        objs += [curve_tube(np.array([c, c + xi]), radius=0.007, material="ghost"),
-                 marker(c + xi, radius=0.07, material=hemisphere(s), name="ball_point")]
+        bc = ball_centre(c, s)
+        objs += [curve_tube(np.array([bc, bc + BALL_R * xi]), radius=0.007, material="ghost"),
+                 marker(bc + BALL_R * xi, radius=0.065, material=hemisphere(s), name="ball_point")]
     labels = [Label(r"$q_0=\pm\sqrt{1-|\mathbf{q}|^2}$", at=c + (0, 0, -1.32), size=0.75),
-              Label(r"$1$", at=c + (0.12, 0, -0.16), colour="grey", size=0.7)]
+              Label(r"$q_0\geq 0$", at=ball_centre(c, 1) + (0, 0, BALL_R + 0.22), colour="north", size=0.7),
+              Label(r"$q_0<0$", at=ball_centre(c, -1) + (0, 0, BALL_R + 0.22), colour="south", size=0.7)]
     return objs, labels
 
 
 @figure("part2/sphere_projection", title="Spherical projection: drop one coordinate, keep its sign")
 def sphere_projection():
     objects, labels = [], []
-    names = (r"$S^1\to[-1,1]$", r"$S^2\to$ disc", r"$S^3\to$ ball")
+    names = (r"$S^1\to[-1,1]$", r"$S^2\to$ disc", r"$S^3\to$ two balls")
     for panel, c, name in zip((circle_panel, sphere_panel, ball_panel), PANELS, names, strict=True):
         objs, labs = panel(c)
         objects += objs
-        labels += labs + [Label(name, at=c + (0, 0, 1.3), size=0.95)]
+        labels += labs + [Label(name, at=c + (0, 0, 1.42), size=0.95)]
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=16),
-                 caption="two balls glued at the rim; warm: the dropped coordinate is ≥ 0, cool: < 0")
+                 caption="S³: two balls glued at the rim; warm: the dropped coordinate is ≥ 0, cool: < 0")
