@@ -13,7 +13,6 @@ from pipeline.scene import (
     Label,
     Stage,
     angle_arc,
-    arc_midpoint,
     arrow,
     curve_tube,
     figure,
@@ -24,14 +23,24 @@ from pipeline.scene import (
 
 from ._ball import ball_outline, ball_points, dashed, hemisphere, signed_pieces, sphere_points, steady_camera, unit
 
-STEPS = 8
 AXIS = unit([0.5, -0.22, 0.84])
-ANGLES = np.pi / 2 * np.arange(1, STEPS + 1)  # π/2, π, ..., 4π
+ANGLES = np.pi * np.array([0.5, 1.0, 2.0, 3.0, 4.0])  # the stations of the line: inside, boundary, −1, ...
+STEPS = len(ANGLES)
+ANGLE_TEXT = [r"\frac{\pi}{2}", r"\pi", r"2\pi", r"3\pi", r"4\pi"]
 NORTH_C, SOUTH_C = np.array([-0.1, 0.0, 0.0]), np.array([2.45, 0.0, 0.0])
 TRIAD_AT = np.array([-2.75, 0.0, -0.35])
 TRIAD_LEN = 1.05
 PITCH = 0.07
 SAMPLES_PER_PI = 90
+
+
+def turns_text(theta):
+    """θ counted in whole turns, as the helix of the angle arc shows it: '¼ turn', '1 turn', '1½ turns'."""
+    quarters = int(round(2 * theta / np.pi))  # θ in units of π/2: quarter turns
+    whole, rest = divmod(quarters, 4)
+    frac = {0: "", 1: "¼", 2: "½", 3: "¾"}[rest]
+    text = (str(whole) if whole else "") + frac
+    return f"{text} turn" + ("s" if quarters > 4 else "")
 
 
 def centre(sign):
@@ -54,7 +63,7 @@ def trail_pieces(step):
 
 
 def _camera():
-    pts = [sphere_points(NORTH_C, 1.0), sphere_points(SOUTH_C, 1.0), sphere_points(TRIAD_AT, TRIAD_LEN * 1.2),
+    pts = [sphere_points(NORTH_C, 1.0), sphere_points(SOUTH_C, 1.0), sphere_points(TRIAD_AT, TRIAD_LEN * 1.35),
            [TRIAD_AT - 1.0 * AXIS, TRIAD_AT + 1.6 * AXIS, NORTH_C + (0, 0, -1.45), SOUTH_C + (0, 0, -1.45)]]
     return steady_camera(Camera.looking_at(target=(0, 0, 0), azimuth=-88, elevation=14), np.concatenate(pts))
 
@@ -88,11 +97,11 @@ def rotation_line(step):
     north_txt, south_txt = "north", "south"
     labels = [
         Label(r"$\hat{\mathbf{n}}$", at=TRIAD_AT + 1.62 * AXIS, colour="axis"),
-        Label(r"$\theta$", at=arc_midpoint(AXIS, theta, radius=0.55, start=start, center=arc_c, pitch=PITCH),
-              colour="angle", size=0.85),
-        Label(r"$\hat{\mathbf{T}}$", at=TRIAD_AT + 1.15 * TRIAD_LEN * frame[:, 0], colour="T", size=0.8),
-        Label(r"$\hat{\mathbf{N}}$", at=TRIAD_AT + 1.15 * TRIAD_LEN * frame[:, 1], colour="N", size=0.8),
-        Label(r"$\hat{\mathbf{B}}$", at=TRIAD_AT + 1.15 * TRIAD_LEN * frame[:, 2], colour="B", size=0.8),
+        Label(rf"$\theta={ANGLE_TEXT[step]}$: {turns_text(theta)}", at=TRIAD_AT + (0.0, 0.0, -1.45),
+              colour="angle", size=0.8),
+        Label(r"$\hat{\mathbf{T}}$", at=TRIAD_AT + 1.32 * TRIAD_LEN * frame[:, 0], colour="T", size=0.8),
+        Label(r"$\hat{\mathbf{N}}$", at=TRIAD_AT + 1.32 * TRIAD_LEN * frame[:, 1], colour="N", size=0.8),
+        Label(r"$\hat{\mathbf{B}}$", at=TRIAD_AT + 1.32 * TRIAD_LEN * frame[:, 2], colour="B", size=0.8),
         Label(r"$q=1$", at=NORTH_C + (0.3, 0, -0.16), colour=north_txt, size=0.75),
         Label(r"$q=-1$", at=SOUTH_C + (0.34, 0, -0.16), colour=south_txt, size=0.75),
         Label(r"$\theta=\pi$", at=NORTH_C + 1.22 * AXIS, colour="grey", size=0.75),
@@ -103,7 +112,6 @@ def rotation_line(step):
         Label(r"south: $q_0<0$", at=SOUTH_C + (0, 0, -1.35), colour=south_txt, size=0.85),
     ]
     where = "northern" if sign[0] >= 0 else "southern"
-    k = step + 1
-    angle = {1: "π/2", 2: "π", 4: "2π", 6: "3π", 8: "4π"}.get(k, f"{k}π/2")
+    angle = ["π/2", "π", "2π", "3π", "4π"][step]
     return Stage(objects=objects, labels=labels, camera=CAMERA,
                  caption=f"θ = {angle}: q = (cos θ/2, n̂ sin θ/2) is the point sin(θ/2) n̂ of the {where} ball")

@@ -12,7 +12,7 @@ from pipeline.palette import material as resolve
 
 REG = discover()
 PART2 = {
-    "part2/sphere_projection": 1, "part2/rotation_line": 8, "part2/frame_pairs": 1, "part2/log_ball": 2,
+    "part2/sphere_projection": 1, "part2/rotation_line": 5, "part2/frame_pairs": 1, "part2/log_ball": 2,
     "part2/knot_quaternion_map": 3, "part2/splines": 2, "part2/hopf_fibration": 3,
     "part2/other_projections": 1,
 }
@@ -85,7 +85,15 @@ def test_sphere_projection_markers_sit_at_the_projections():
 # ------------------------------------------------------------------------------------------ rotation_line
 
 
-@pytest.mark.parametrize("step", range(8))
+def test_rotation_line_counts_turns():
+    m = module("part2/rotation_line")
+    assert [m.turns_text(t) for t in m.ANGLES] == ["¼ turn", "½ turn", "1 turn", "1½ turns", "2 turns"]
+    for step, t in enumerate(m.ANGLES):  # the angle arc's helix winds θ/2π times about n̂
+        stage = REG.figures["part2/rotation_line"].stage(step)
+        assert any(m.turns_text(t) in lab.text for lab in stage.labels)
+
+
+@pytest.mark.parametrize("step", range(5))
 def test_rotation_line_trail_is_sin_half_theta_n(step):
     m = module("part2/rotation_line")
     theta, q, x, sign = m.trail(step)
