@@ -92,11 +92,15 @@ def log_step():
                               material="marker"))
     objects += [marker(PI * LINE_AXIS, radius=0.16, material="south", name="minus_one"),
                 marker(-PI * LINE_AXIS, radius=0.16, material="south", name="minus_one")]
+    side = unit(np.cross(LINE_AXIS, [0.0, -1.0, 0.0]))  # off the line, across the view
     labels = [
         Label(r"$\log q=\frac{\theta}{2}\,\hat{\mathbf{n}}$", at=(PI + 0.75, 0, 1.2), size=0.85),
-        Label(r"$q=-1$", at=1.17 * PI * LINE_AXIS, colour="south", size=0.8),
-        Label(r"$q=-1$", at=-1.15 * PI * LINE_AXIS, colour="south", size=0.8),
-        Label(r"$q_0\geq 0$", at=(PI / 2 + 0.75, 0, -0.6), colour="north", size=0.8),
+        Label(r"$q=-1$: $\theta=2\pi$, 1 turn", at=1.17 * PI * LINE_AXIS, colour="south", size=0.75),
+        Label(r"$q=-1$", at=-1.15 * PI * LINE_AXIS, colour="south", size=0.75),
+        Label(r"$\theta=\pi$", at=PI / 2 * LINE_AXIS + 0.45 * side, colour="grey", size=0.75),
+        Label(r"$\theta=3\pi$: 1½ turns", at=-PI / 2 * LINE_AXIS - 0.45 * side, colour="grey", size=0.75),
+        Label(r"$\theta=0, 4\pi$", at=(0.35, 0, -0.45), colour="grey", size=0.72),
+        Label(r"$q_0\geq 0$: $|\mathbf{x}|\leq\pi/2$", at=(PI / 2 + 1.0, 0, -1.3), colour="north", size=0.75),
         Label(r"$|\mathbf{x}|=\pi$: one point", at=(0, 0, -PI - 0.5), colour="south", size=0.85),
     ]
     return Stage(objects=objects, labels=labels, camera=CAMERA,
