@@ -153,7 +153,7 @@ def hopf_fibration(step):
             "plastic", colour_of(p[0], PAIR_HUES[0]), roughness=0.5, opacity=0.3), name="spanning_disc"))
         for pt in piercings(x[0] @ M.T, x[1] @ M.T):
             objects.append(marker(pt, radius=0.085, material="marker", name="piercing"))
-            labels.append(Label("passes through once", at=pt + (0.0, 0.0, -0.45), colour="grey", size=0.75))
+            labels.append(Label("passes through once", at=pt + (-0.5, 0.0, -0.85), colour="grey", size=0.75))
     if step >= 1:
         for j, lat in enumerate(LATITUDES[1:2] if step == 1 else LATITUDES):
             ring = palette.Material("plastic", colour_of((0, 1, 0), HUES[j if step == 2 else 1]))

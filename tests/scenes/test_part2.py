@@ -160,6 +160,22 @@ def test_frame_pairs_stage_shows_the_frames_and_the_arc():
     assert np.all(np.linalg.norm(v, axis=1) <= m.R + 0.046)
 
 
+def test_frame_pairs_minus_b_is_the_same_frame_the_long_way_round():
+    m = module("part2/frame_pairs")
+    q = m.long_arc()
+    same_rotation(q[-1], m.QB)  # −q_b is the frame q_b
+    np.testing.assert_allclose(q[-1], -m.QB, atol=1e-12)
+    x = projections.ball(q)[0]
+    np.testing.assert_allclose(x @ m.plane_normal(), 0.0, atol=1e-12)  # on the same ellipse
+    assert q[:, 0].min() < 0 < q[:, 0].max()  # it crosses q0 = 0 into the southern hemisphere
+    short = np.arccos(m.QA @ m.QB)
+    long_ = np.arccos(np.clip(np.sum(q[1:] * q[:-1], axis=1), -1, 1)).sum()
+    np.testing.assert_allclose(long_, np.pi - short, atol=1e-9)  # S³ angle: π − the short one
+    assert long_ > short  # a·b > 0 here: flipping b would be the long way
+    stage = REG.figures["part2/frame_pairs"].stage(0)
+    np.testing.assert_allclose(centres(stage, "minus_b"), [m.BALL_C - m.R * m.QB[1:]], atol=1e-9)
+
+
 # ------------------------------------------------------------------------------------------ log_ball
 
 
@@ -195,6 +211,21 @@ def test_log_ball_rotation_vectors_and_glued_antipodes_are_the_same_rotations():
         np.testing.assert_allclose(b, -a, atol=1e-9)
         same_rotation(projections.from_rotation_vector(a), projections.from_rotation_vector(b))
         np.testing.assert_allclose(projections.antipode_on_boundary(a), b, atol=1e-9)
+
+
+def test_log_ball_station_labels_sit_at_their_angles():
+    """θ = π at +π/2 n̂, 2π (q = −1) at |x| = π, 3π at −π/2 n̂: the labels are on the side of their point."""
+    m = module("part2/log_ball")
+    stage = REG.figures["part2/log_ball"].stage(0)
+    where = {r"$\theta=\pi$": np.pi, r"$\theta=3\pi$: 1½ turns": 3 * np.pi}
+    for text, theta in where.items():
+        x = projections.log_ball(quaternion.from_axis_angle(m.LINE_AXIS, theta))
+        np.testing.assert_allclose(np.linalg.norm(x), np.pi / 2, atol=1e-12)
+        (lab,) = [lab for lab in stage.labels if lab.text == text]
+        at = np.asarray(lab.at)
+        assert np.linalg.norm(at - x) < 0.5 and (at @ m.LINE_AXIS) * (x @ m.LINE_AXIS) > 0
+    x = projections.log_ball(quaternion.from_axis_angle(m.LINE_AXIS, 2 * np.pi - 1e-9))
+    np.testing.assert_allclose(x, np.pi * m.LINE_AXIS, atol=1e-6)  # 2π: out at the boundary, q = −1
 
 
 def test_log_ball_minus_one_is_the_whole_boundary():
