@@ -13,16 +13,23 @@ from pipeline.scene import (
     Label,
     Stage,
     curve_tube,
-    disc,
     figure,
     great_circle,
     marker,
-    palette,
     quaternion,
     triad,
 )
 
-from ._ball import ball_outline, ball_points, hemisphere, hemisphere_colours, unit
+from ._ball import (
+    ball_outline,
+    ball_points,
+    hemisphere,
+    hemisphere_colours,
+    signed_pieces,
+    sphere_points,
+    steady_camera,
+    unit,
+)
 
 # The two frames: points cos φ U + sin φ W of one great circle, chosen so that its ellipse is clearly
 # elliptic (semi-axes 1 along E2 and MINOR along E1) and its plane faces the camera.
@@ -35,10 +42,9 @@ W = np.concatenate([[0.0], E2])
 QA = np.cos(np.radians(-45.0)) * U + np.sin(np.radians(-45.0)) * W
 QB = np.cos(np.radians(38.0)) * U + np.sin(np.radians(38.0)) * W
 TS = np.linspace(0.0, 1.0, 5)
-BALL_C = np.array([1.55, 0.0, 0.0])
+BALL_C = np.array([1.35, 0.0, 0.0])
 R = 1.25  # drawn radius of the unit ball
 STRIP = np.array([[-4.3 + 0.95 * k, 0.0, -0.1] for k in range(len(TS))])
-PLANE_MAT = palette.Material("plastic", palette.srgb_to_linear("#c9bfa8"), roughness=0.5, opacity=0.45)
 
 
 def slerp_arc(n=96):
@@ -46,6 +52,15 @@ def slerp_arc(n=96):
     q = quaternion.slerp(QA, QB, np.linspace(0.0, 1.0, n))
     x, sign = ball_points(q)
     return q, x, sign
+
+
+def long_arc(n=160):
+    """slerp(q_a, −q_b, t): the same great circle the other way round, through the southern hemisphere,
+    to −q_b, the same frame as q_b.  (n, 4).  Flipping b → −b when a·b < 0 is what avoids it; here the
+    slerp formula is written out, because ``quaternion.slerp`` always takes the short way."""
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    w = np.arccos(np.clip(QA @ -QB, -1.0, 1.0))
+    return (np.sin((1 - t) * w) * QA + np.sin(t * w) * -QB) / np.sin(w)
 
 
 def great_circle_points(n=256):
@@ -73,13 +88,19 @@ def frame_pairs():
     gx, gsign = ball_points(great_circle_points(), radius=R)
     objects = [
         ball_outline(BALL_C, radius=R, equator=None),
-        disc(BALL_C, plane_normal(), radius=0.995 * R, thickness=0.006, material=PLANE_MAT),
         great_circle(plane_normal(), radius=R, center=BALL_C, tube_radius=0.008, material="curve"),
         curve_tube(BALL_C + gx, radius=0.016, closed=True, material="north", colours=hemisphere_colours(gsign),
                    name="ellipse"),
         curve_tube(BALL_C + arc, radius=0.045, material="north", colours=hemisphere_colours(sign), name="arc"),
         marker(BALL_C, radius=0.035, material="marker", name="origin"),
     ]
+    long_q = long_arc()
+    for x, sg in signed_pieces(long_q):  # the long way, to −q_b: dashed by hemisphere colour
+        pts = BALL_C + R * x
+        for k in range(0, len(pts) - 6, 10):
+            objects.append(curve_tube(pts[k:k + 6], radius=0.022, material=hemisphere(sg), name="long_arc"))
+    minus_b = BALL_C + R * ball_points(-QB[None])[0][0]
+    objects.append(marker(minus_b, radius=0.085, material="south", name="minus_b"))
     ends, end_sign = ball_points(np.array([QA, QB]), radius=R)
     for p in ends:
         objects.append(curve_tube(np.array([BALL_C, BALL_C + p]), radius=0.011, material="curve"))
@@ -96,11 +117,17 @@ def frame_pairs():
         Label(r"$q_a$", at=BALL_C + ends[0] + 0.2 * unit(ends[0]), colour="north"),
         Label(r"$q_b$", at=BALL_C + ends[1] + 0.2 * unit(ends[1]), colour="north"),
         Label(r"$0$", at=BALL_C + (0.0, 0.0, -0.2), colour="grey", size=0.7),
+        Label(r"$-q_b$: same frame, long way", at=minus_b + 0.3 * unit(minus_b - BALL_C) + (0, 0, -0.15),
+              colour="south", size=0.72),
         Label(r"slerp$(q_a,q_b,t)$", at=BALL_C + 0.45 * mid + (-0.15, 0, 0.5), size=0.8),
         Label(r"$q_a$", at=STRIP[0] + (0, 0, -0.85), colour="north"),
         Label(r"$q_b$", at=STRIP[-1] + (0, 0, -0.85), colour="north"),
         Label(r"$t=\frac{1}{2}$", at=STRIP[2] + (0, 0, -0.85), colour="grey", size=0.8),
     ]
     return Stage(objects=objects, labels=labels,
-                 camera=Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=16),
-                 caption="the great circle through q_a, q_b is an ellipse in their plane, centred at 0")
+                 camera=CAMERA,
+                 caption="slerp to q_b: an ellipse arc centred at 0; to −q_b (the same frame) the long way round")
+
+
+CAMERA = steady_camera(Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=16), np.concatenate(
+    [sphere_points(BALL_C, R * 1.3), [BALL_C + (2.3, 0, 0)], STRIP - (0.6, 0, 0.9), STRIP + (0.6, 0, 0.7)]))
