@@ -85,3 +85,51 @@ def test_surface_optimization_captions_state_the_computed_energies():
     assert res.fun == pytest.approx(o.energy, rel=1e-7)
     twist = float(re.search(r"twist range (\d+)°", c1).group(1))
     assert twist == pytest.approx(np.degrees(np.ptp(o.theta)), abs=0.5)
+
+
+# --- part3/three_framings ----------------------------------------------------------------------
+
+from scenes.part3 import three_framings as fig_tf  # noqa: E402
+
+
+def test_three_framings_are_the_framings_they_claim():
+    f, flip = fig_tf.framings()
+    t = fig_tf.T_SAMPLES
+    x = fig_tf.CURVE
+    d1, d2 = x.derivative(t, 1), x.derivative(t, 2)
+    # oracles from the curve's derivatives: T = x'/|x'|, Frenet B along x' × x''
+    T = d1 / np.linalg.norm(d1, axis=1, keepdims=True)
+    B = np.cross(d1, d2)
+    B /= np.linalg.norm(B, axis=1, keepdims=True)
+    for name in fig_tf.NAMES:
+        R = Rotation.from_quat(f[name].q[:, [1, 2, 3, 0]]).as_matrix()
+        assert np.allclose(R[:, :, 0], T, atol=1e-8), name
+    Rf = Rotation.from_quat(f["frenet"].q[:, [1, 2, 3, 0]]).as_matrix()
+    assert np.allclose(Rf[:, :, 2], B, atol=1e-8)
+    # the geodesic reference is the smallest turn from ẑ to T, after the fixed x̂ -> ẑ turn
+    Rg = Rotation.from_quat(f["geodesic"].q[:, [1, 2, 3, 0]]).as_matrix()
+    Rmin = Rg @ Rotation.from_quat([-0.5, -0.5, -0.5, 0.5]).as_matrix().T  # undo q_fix = (1, -1, -1, -1)/2
+    axis = np.cross([0, 0, 1.0], T)
+    assert np.allclose(Rmin @ [0, 0, 1.0], T, atol=1e-9)
+    assert np.allclose(np.einsum("nij,nj->ni", Rmin, axis / np.linalg.norm(axis, axis=1, keepdims=True)),
+                       axis / np.linalg.norm(axis, axis=1, keepdims=True), atol=1e-9)  # turned about ẑ × T
+    # parallel transport: N does not turn about T (N' ∥ T), by finite differences along the samples
+    N = Rotation.from_quat(f["parallel"].q[:, [1, 2, 3, 0]]).as_matrix()[:, :, 1]
+    dN = np.gradient(N, t, axis=0)
+    Bp = np.cross(T, N)
+    assert np.abs(np.sum(dN * Bp, axis=1))[2:-2].max() < 1e-3
+    # the quaternion curves are continuous except Frenet's, which jumps at the inflection only
+    for name in ("geodesic", "parallel"):
+        assert np.min(np.sum(f[name].q[1:] * f[name].q[:-1], axis=1)) > 0.99
+    dots = np.sum(f["frenet"].q[1:] * f["frenet"].q[:-1], axis=1)
+    assert np.argmin(np.abs(dots)) == flip and abs(dots[flip]) < 0.05 and np.delete(np.abs(dots), flip).min() > 0.99
+
+
+def test_the_frenet_flip_drawn_is_right_multiplication_by_i():
+    a, b, ai = fig_tf.jump()
+    # q(after) = ± q(before) i, to the sampling step (t = ∓0.005); the frames: T kept, N and B reversed
+    assert np.linalg.norm(b - ai) < 1e-3
+    Ra, Rb = (Rotation.from_quat(q[[1, 2, 3, 0]]).as_matrix() for q in (a, b))
+    assert np.allclose(Ra.T @ Rb, np.diag([1.0, -1.0, -1.0]), atol=2e-3)
+    stage = REG.figures["part3/three_framings"].stage(0)
+    assert any("q \\to q\\,i" in lab.text for lab in stage.labels)

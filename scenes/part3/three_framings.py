@@ -1,0 +1,93 @@
+"""Three framings of one curve and their quaternion curves: Frenet, geodesic reference, parallel
+transport; the Frenet flip is a jump q -> q i in S³.
+
+Left: the space curve x(t) = (1.6 t + 0.3 t², 0.5 t⁵, 0.9 t³), t in [-1, 1], which has an inflection
+at t = 0 (x'' ∥ x' there: κ = 0, and x' × x'' changes sign), drawn three times one above the other, each tube with a
+light stripe and slate arrows along its N: Frenet (blue, top), geodesic reference q = normalize(1 + ẑ·T, ẑ × T)
+times the fixed turn taking x̂ to ẑ (orange, middle) and parallel transport from the Frenet
+frame at t = -1 (green, bottom).  Right: their quaternion curves in the ball of vector parts.
+The Frenet curve breaks at the inflection: its two sides differ by q -> q i (a half turn about
+T, N and B reversed), drawn as the magenta quarter great circle between them.
+"""
+
+import functools
+
+import numpy as np
+
+from pipeline.algebra import quaternion as quat
+from pipeline.algebra.curves import Curve
+from pipeline.scene import Camera, Label, Stage, arrow, figure, frame_tube, frames
+
+from ._common import STRIPE, ball_curve, ball_points, ball_shell
+
+SAMPLES = 200  # even: no sample at the inflection t = 0
+CURVE_AT = np.array([-2.0, 0.0, 0.0])
+SPACING = 1.25
+BALL_AT = np.array([2.05, 0.0, 0.0])
+BALL = 1.7
+RADIUS = 0.06
+NAMES = ("frenet", "geodesic", "parallel")
+TITLES = ("Frenet", "geodesic reference", "parallel transport")
+ARROWS_AT = (10, 45, 80, 119, 154, 189)  # N arrows, three either side of the inflection
+
+
+def _x(t, k):
+    c = [(1.6 * t + 0.3 * t ** 2, 0.5 * t ** 5, 0.9 * t ** 3), (1.6 + 0.6 * t, 2.5 * t ** 4, 2.7 * t ** 2),
+         (0.6 + 0 * t, 10.0 * t ** 3, 5.4 * t), (0 * t, 30.0 * t ** 2, 5.4 + 0 * t)][k]
+    return np.stack(c, axis=-1)
+
+
+CURVE = Curve("inflected quintic", _x, (-1.0, 1.0))
+T_SAMPLES = np.linspace(-1.0, 1.0, SAMPLES)
+
+
+@functools.cache
+def framings():
+    """{name: Framing} of the three framings at T_SAMPLES, and the index before the flip."""
+    fr = frames.frenet_framing(CURVE, T_SAMPLES)
+    T = fr.frames[:, :, 0]
+    geo = frames.geodesic_reference(T, column=0)
+    pt = frames.parallel_transport_ode(CURVE, T_SAMPLES, initial_normal=fr.frames[0][:, 1])
+    q = pt.q if pt.q[0] @ fr.q[0] > 0 else -pt.q
+    flip = SAMPLES // 2 - 1
+    return {"frenet": fr, "geodesic": geo, "parallel": frames.Framing(q, pt.frames)}, flip
+
+
+def jump():
+    """(q before, q after, q before · i) at the Frenet flip, the sign of `after` chosen nearest."""
+    f, flip = framings()
+    a, b = f["frenet"].q[flip], f["frenet"].q[flip + 1]
+    ai = quat.multiply(a, np.array([0.0, 1.0, 0.0, 0.0]))
+    return a, (b if b @ ai >= 0 else -b), ai
+
+
+@figure("part3/three_framings", title="One curve, three framings, three quaternion curves")
+def three_framings():
+    f, flip = framings()
+    pts = CURVE(T_SAMPLES)
+    objects = [ball_shell(BALL_AT, BALL)]
+    labels = []
+    for k, name in enumerate(NAMES):
+        at = CURVE_AT + (0.0, 0.0, SPACING * (1 - k))
+        parts = ((0, flip + 1), (flip + 1, SAMPLES)) if name == "frenet" else ((0, SAMPLES),)
+        for a, b in parts:  # the Frenet tube in two pieces: its stripe jumps across the inflection
+            objects += frame_tube(at + pts[a:b], f[name].frames[a:b], radius=RADIUS, material=name, stripe=STRIPE)
+        for i in ARROWS_AT:
+            n = f[name].frames[i][:, 1]
+            objects.append(arrow(at + pts[i] + RADIUS * n, at + pts[i] + (RADIUS + 0.32) * n, radius=0.016,
+                                 material="curve", name=f"{name} N"))
+        labels.append(Label(TITLES[k], at=at + (0.0, 0.0, 0.55), colour=name, size=0.8))
+        q = f[name].q
+        # every quaternion curve halts and turns back at the inflection (kappa = 0: the frame's rate
+        # vanishes there and changes sign), so each is drawn as two tubes, split there
+        for a, b in ((0, flip + 1), (flip + 1, SAMPLES)):
+            objects.append(ball_curve(q[a:b], BALL_AT, BALL, radius=0.022, material=name, hemispheres=False))
+    a, b, _ = jump()
+    arc = quat.slerp(a, b, np.linspace(0.0, 1.0, 40))
+    objects.append(ball_curve(arc, BALL_AT, BALL, radius=0.012, material="angle", hemispheres=False))
+    mid = ball_points(arc[20:21], BALL_AT, BALL)[0]
+    labels.append(Label(r"flip: $q \to q\,i$", at=mid, colour="angle", size=0.8, offset=(0.0, 1.0)))
+    labels.append(Label("inflection", at=CURVE_AT + pts[flip] + (0.0, 0.0, SPACING - 0.3), colour="ink", size=0.7))
+    return Stage(objects=objects, labels=labels,
+                 camera=Camera.looking_at(target=(0.0, 0.0, 0.0), azimuth=-90, elevation=20),
+                 caption="Frenet jumps at the inflection by q → q·i (N, B reversed); parallel transport is smooth")
