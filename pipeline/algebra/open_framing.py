@@ -19,7 +19,7 @@ import numpy as np
 
 from . import quaternion as quat
 from .frames import as_curve, discrete_parallel_transport, tangents, twist_frames
-from .optimal import ClosingClass, _pair_angles, twist_quaternions
+from .optimal import ClosingClass, twist_quaternions
 
 __all__ = ["OpenFraming", "minimize_open_twist", "open_framing"]
 
@@ -36,6 +36,11 @@ class OpenFraming(NamedTuple):
     K_total: float
     D: float
     classes: tuple
+
+
+def _turning(a, b):
+    """Angles between unit vectors row-wise, ``2 atan2(|b - a|, |b + a|)`` (accurate near 0 and pi)."""
+    return 2.0 * np.arctan2(np.linalg.norm(b - a, axis=-1), np.linalg.norm(b + a, axis=-1))
 
 
 def _frame_q(frame, name, T):
@@ -62,7 +67,7 @@ def open_framing(points, start_frame, end_frame) -> OpenFraming:
     q = quat.make_continuous(quat.from_matrix(fr))
     if q[0] @ qa < 0:
         q = -q
-    turn = _pair_angles(T[:-1], T[1:])
+    turn = _turning(T[:-1], T[1:])
     K = np.concatenate([[0.0], np.cumsum(turn)])
     K_tot = float(K[-1])
     if not K_tot > 0:
