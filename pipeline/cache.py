@@ -255,6 +255,16 @@ class Manifest:
     def image_id(fig_id: str, step: int) -> str:
         return f"{fig_id}#{step + 1}"
 
+    @staticmethod
+    def frame_id(fig_id: str, frame: int) -> str:
+        """The entry of animation frame `frame` (0-based): 'part2/x@f017'."""
+        return f"{fig_id}@f{frame:03d}"
+
+    @staticmethod
+    def video_id(fig_id: str) -> str:
+        """The entry of an animation's MP4: 'part2/x@video'."""
+        return f"{fig_id}@video"
+
     def fresh(self, image_id: str, key: str, field: str) -> dict | None:
         """The entry if its `field` key equals `key` and its files exist with the recorded sizes."""
         e = self.entries.get(image_id)

@@ -22,6 +22,8 @@ EPILOG = """examples:
   python -m pipeline update-refs part1/euler_axis   accept new references for one figure
   python -m pipeline deck -q ci --pdf               the slide deck (figures/deck/) and its PDF
   python -m pipeline video part1/belt_trick -q ci   a multi-step figure as an MP4
+  python -m pipeline video part2/rotation_line_motion -q draft   an animation's MP4
+  python -m pipeline build 'part2/*_motion' -q anim_ci --frames 0:4   some frames of animations
   python -m pipeline clean -q ci                    remove the ci outputs
 """
 
@@ -35,6 +37,20 @@ def _quality(parser: argparse.ArgumentParser, default: str = "final") -> None:
 
 def _progress(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true", help="plain log lines instead of a progress bar")
+
+
+def _frame_range(text: str) -> tuple[int | None, int | None]:
+    """'a:b', 'a:' or ':b' -> (a, b) with None for an open end."""
+    a, sep, b = text.partition(":")
+    try:
+        if not sep:
+            raise ValueError
+        lo, hi = (int(a) if a else None), (int(b) if b else None)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--frames takes A:B (e.g. 0:30, 60: or :10), not {text!r}") from None
+    if (lo is not None and lo < 0) or (lo is not None and hi is not None and hi <= lo):
+        raise argparse.ArgumentTypeError(f"--frames {text}: need 0 <= A < B")
+    return lo, hi
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -54,6 +70,8 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--height", type=int, help="override the preset's height (pixels)")
     b.add_argument("--spp", type=int, help="override the preset's samples per pixel (a power of four: 4, 16, 64, ...)")
     b.add_argument("--force", action="store_true", help="re-render even when the cache is fresh")
+    b.add_argument("--frames", metavar="A:B", type=_frame_range,
+                   help="animations: only frames A <= k < B (0-based, as in frameNNN.png; A: or :B open)")
     _progress(b)
     d = sub.add_parser("diff", help="render at the ci preset and compare with tests/reference (HTML report)")
     d.add_argument("patterns", nargs="*", help="figure ids or glob patterns (default: all)")
@@ -69,7 +87,8 @@ def _parser() -> argparse.ArgumentParser:
     dk.add_argument("--out", help="output folder (default: figures/deck)")
     dk.add_argument("--check", action="store_true", help="only check the slides (ids, steps, LaTeX)")
     _progress(dk)
-    v = sub.add_parser("video", help="render (through the cache) a multi-step figure and write it as an MP4")
+    v = sub.add_parser("video", help="render (through the cache) an animation, or a multi-step figure as a "
+                                     "cross-fade, and write it as an MP4")
     v.add_argument("figure", help="figure id, e.g. part1/belt_trick")
     _quality(v)
     v.add_argument("-o", "--output", help="output file (default: figures/video/<preset>/<id>.mp4)")
@@ -104,6 +123,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "list":
         for s in specs:
             steps = f"{s.steps} steps" if s.steps > 1 else "1 step"
+            if s.frames:
+                steps += f", {s.frames} frames"
             print(f"{s.id:34s} {steps:9s} {s.title}")
         _report_import_errors(registry.import_errors)
         return 1 if registry.import_errors else 0
@@ -133,7 +154,7 @@ def _build(args, specs, import_errors) -> int:
         return 2
     try:
         report = build_figures(specs, preset, force=args.force, progress=_progress_mode(args),
-                               import_errors=import_errors)
+                               import_errors=import_errors, frame_range=args.frames)
     except OSError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
@@ -214,6 +235,8 @@ def _video(args) -> int:
     except (UnknownFigure, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    if spec.animated and not args.steps:
+        return _animation_video(spec, preset, args.output)
     bad = [k for k in steps if k > spec.steps]
     if bad:
         print(f"error: {spec.id} has steps 1..{spec.steps}, not {bad[0]}", file=sys.stderr)
@@ -226,6 +249,26 @@ def _video(args) -> int:
     frames = [image_paths(preset.key, spec.id, k - 1)["png"] for k in steps]
     out = Path(args.output) if args.output else paths().figures / "video" / preset.key / f"{spec.id}.mp4"
     write_video(frames, out, args.hold, args.fade)
+    print(f"wrote {out}")
+    return 0
+
+
+def _animation_video(spec, preset, output) -> int:
+    """Build the animation's frames and MP4 through the cache; copy it to `output` when given."""
+    import shutil
+
+    from pipeline.executor import build_figures, video_path
+
+    report = build_figures([spec], preset, progress="plain")
+    if report is None:
+        return 130
+    if not report.ok:
+        return 1
+    out = video_path(preset.key, spec.id)
+    if output:
+        Path(output).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(out, output)
+        out = Path(output)
     print(f"wrote {out}")
     return 0
 

@@ -1,4 +1,10 @@
-"""Build figures: decide what is stale, render it, write files atomically, keep the manifest."""
+"""Build figures: decide what is stale, render it, write files atomically, keep the manifest.
+
+Animations (docs/design.md §6): every frame is an image of its own in the manifest
+(`part2/x@f017`, figures/<preset>/<id>/frame017.png) with the same two keys as a step, so an
+edit re-renders only the frames whose scene changed; the MP4 (figures/<preset>/<id>/<name>.mp4)
+is keyed on the frames' hashes and re-encoded only when one of them changed.
+"""
 
 from __future__ import annotations
 
@@ -27,6 +33,88 @@ def seed_of(fig_id: str, step: int) -> int:
     return (zlib.crc32(fig_id.encode()) + 7919 * step) % (2**31)
 
 
+def animation_seed(fig_id: str) -> int:
+    """One seed for every frame of an animation: the same sample pattern in each frame, so still
+    regions do not boil from frame to frame (only what moves changes)."""
+    return zlib.crc32(f"{fig_id}@animation".encode()) % (2**31)
+
+
+def frame_name(frame: int) -> str:
+    """'frame017' for frame 17 (0-based, like t = frame / (frames - 1))."""
+    return f"frame{frame:03d}"
+
+
+def frame_paths(preset_name: str, fig_id: str, frame: int, root: Path | None = None) -> dict[str, Path]:
+    """The file of one animation frame: figures/<preset>/<partN>/<name>/frameNNN.png (no EXR: a frame is
+    a picture for the video; the stills keep their linear EXR)."""
+    base = (root if root is not None else paths().figures) / preset_name / fig_id / frame_name(frame)
+    return {"png": base.with_suffix(".png")}
+
+
+def video_path(preset_name: str, fig_id: str, root: Path | None = None) -> Path:
+    """The animation's MP4: figures/<preset>/<partN>/<name>/<name>.mp4."""
+    return (root if root is not None else paths().figures) / preset_name / fig_id / f"{fig_id.rsplit('/', 1)[1]}.mp4"
+
+
+#: H.264 constant-rate factor of every video the pipeline writes (20: visually lossless for these renders).
+CRF = 20
+VIDEO_SCHEMA = "animation-1"
+
+
+def encode_mp4(frames, out: Path, fps: int, size: tuple[int, int] | None = None) -> Path:
+    """Encode uint8 (H, W, 3) frames to an H.264 MP4 (yuv420p, +faststart), written atomically.
+
+    The encoder is the ffmpeg of the `imageio-ffmpeg` wheel.  Odd sizes are cropped to even ones
+    (yuv420p needs them).  `frames` is any iterable; `size` (width, height) defaults to the first frame's.
+
+    Parameters
+    ----------
+    frames : iterable of ndarray
+        sRGB uint8 images, all of one size.
+    out : Path
+        The .mp4 to write (its folder is created).
+    fps : int
+        Frames per second.
+
+    Returns
+    -------
+    Path
+        `out`.
+    """
+    import imageio_ffmpeg
+    import numpy as np
+
+    it = iter(frames)
+    first = np.asarray(next(it))
+    h, w = first.shape[:2]
+    h, w = h - h % 2, w - w % 2
+    if size is not None and tuple(size) != (w, h):
+        raise ValueError(f"frames are {w}x{h}, not the size {size} given")
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.stem}.{os.getpid()}{TMP_SUFFIX}.mp4")
+    writer = imageio_ffmpeg.write_frames(
+        str(tmp), (w, h), fps=fps, codec="libx264", pix_fmt_out="yuv420p", quality=None,
+        macro_block_size=2, ffmpeg_log_level="error",
+        output_params=["-crf", str(CRF), "-preset", "medium", "-movflags", "+faststart", "-an"],
+    )
+    try:
+        writer.send(None)
+        writer.send(np.ascontiguousarray(first[:h, :w, :3]))
+        for k, f in enumerate(it, 1):
+            f = np.asarray(f)
+            if f.shape[0] < h or f.shape[1] < w:
+                raise ValueError(f"frame {k} is {f.shape[1]}x{f.shape[0]}, smaller than the first ({w}x{h})")
+            writer.send(np.ascontiguousarray(f[:h, :w, :3]))
+        writer.close()
+        os.replace(tmp, out)
+    except BaseException:
+        writer.close()
+        tmp.unlink(missing_ok=True)
+        raise
+    return out
+
+
 def image_paths(preset_name: str, fig_id: str, step: int, root: Path | None = None) -> dict[str, Path]:
     """The files of one image: figures/<preset>/<partN>/<name>/stepK.{png,exr} (K = step + 1)."""
     base = (root if root is not None else paths().figures) / preset_name / fig_id / f"step{step + 1}"
@@ -36,11 +124,17 @@ def image_paths(preset_name: str, fig_id: str, step: int, root: Path | None = No
 @dataclass
 class ImageOutcome:
     fig_id: str
-    step: int
-    status: str  # "rendered", "cached", "failed"
+    step: int  # the still's step, or the animation frame when `frame` is set
+    status: str  # "rendered", "cached", "failed"; for a video: "encoded", "cached", "failed"
     seconds: float = 0.0
     timings: dict = field(default_factory=dict)
     error: str = ""
+    kind: str = "step"  # "step", "frame" or "video"
+
+    @property
+    def what(self) -> str:
+        """'step 3', 'frame 17' or 'video', for progress lines."""
+        return "video" if self.kind == "video" else f"{self.kind} {self.step + (self.kind == 'step')}"
 
 
 @dataclass
@@ -69,14 +163,16 @@ class Builder:
     `on_image(outcome)` is called after every image (the CLI's progress bar).
     """
 
-    def __init__(self, preset, root: Path | None = None, force: bool = False, on_image=None, on_start=None):
+    def __init__(self, preset, root: Path | None = None, force: bool = False, on_image=None, on_start=None,
+                 frame_range: tuple[int | None, int | None] | None = None):
         from pipeline.render import planned_variant
 
         self.preset = preset
         self.root = Path(root) if root is not None else paths().figures
         self.force = force
         self.on_image = on_image or (lambda outcome: None)
-        self.on_start = on_start or (lambda fig_id, step: None)
+        self.on_start = on_start or (lambda fig_id, what: None)
+        self.frame_range = frame_range  # (a, b): only frames a <= k < b (None: open end)
         self.variant = planned_variant()  # no renderer import until something must be rendered
         self.manifest = Manifest(self.root / preset.key / "manifest.json")
         folder = self.manifest.path.parent
@@ -99,12 +195,26 @@ class Builder:
         render_code = code_digest(RENDER_SOURCES)
         return combine("content", stage_digest(stage), spec.title, spec.source_digest(), render_code, *self._common)
 
+    def frames_of(self, spec: FigureSpec) -> list[int]:
+        """The frames of `spec` this build renders: the preset's share (`Preset.max_frames`), within `frame_range`."""
+        frames = spec.frame_indices(self.preset.max_frames)
+        if self.frame_range is not None:
+            a, b = self.frame_range
+            frames = [k for k in frames if (a is None or k >= a) and (b is None or k < b)]
+        return frames
+
+    def planned(self, specs: list[FigureSpec]) -> int:
+        """How many images (steps and frames) a build of `specs` looks at: the progress bar's total."""
+        return sum((spec.steps if self.preset.stills else 0) + len(self.frames_of(spec)) for spec in specs)
+
     def build(self, specs: list[FigureSpec]) -> BuildReport:
         t0 = time.perf_counter()
         report = BuildReport(self.preset.key, self.variant)
         for spec in specs:
             skey = self.source_key(spec)
-            for step in range(spec.steps):
+            if spec.animated:
+                self._animation(spec, report)
+            for step in range(spec.steps if self.preset.stills else 0):
                 outcome = self._one(spec, step, skey)
                 report.outcomes.append(outcome)
                 self.on_image(outcome)
@@ -118,11 +228,128 @@ class Builder:
         report.seconds = time.perf_counter() - t0
         return report
 
+    def frame_content_key(self, spec: FigureSpec, stage, seed: int) -> str:
+        """A frame's content key: the scene, title, seed, render code, preset, variant and versions.
+
+        Unlike a still's it leaves out the scene module's source hash: everything that reaches a
+        frame's pixels is in its stage digest, so an edit that changes some frames re-renders only
+        those (a 120-frame animation would otherwise re-render whole for any edit of its file).
+        """
+        return combine("frame", stage_digest(stage), spec.title, seed, code_digest(RENDER_SOURCES), *self._common)
+
+    def frame_source_key(self, spec: FigureSpec) -> str:
+        return combine("frame-source", self.source_key(spec), spec.frames, animation_seed(spec.id))
+
+    def _animation(self, spec: FigureSpec, report: BuildReport) -> None:
+        """Render the stale frames of `spec`, then (re-)encode its video when every frame is there."""
+        skey = self.frame_source_key(spec)
+        failed = False
+        for frame in self.frames_of(spec):
+            if failed:
+                o = ImageOutcome(spec.id, frame, "failed", error="skipped after an earlier frame failed", kind="frame")
+            else:
+                o = self._one_frame(spec, frame, skey)
+                failed = o.status == "failed"
+            report.outcomes.append(o)
+            self.on_image(o)
+        if not failed:
+            v = self._video(spec)
+            if v is not None:
+                report.outcomes.append(v)
+                self.on_image(v)
+
+    def _one_frame(self, spec: FigureSpec, frame: int, skey: str) -> ImageOutcome:
+        image_id = Manifest.frame_id(spec.id, frame)
+        if not self.force and self.manifest.fresh(image_id, skey, "source_key"):
+            return ImageOutcome(spec.id, frame, "cached", kind="frame")
+        self.on_start(spec.id, f"frame {frame + 1}/{spec.frames}")
+        t0 = time.perf_counter()
+        try:
+            tg = time.perf_counter()
+            stage = spec.frame_stage(frame)
+            geometry_s = time.perf_counter() - tg
+            self._select_variant()
+            seed = animation_seed(spec.id)
+            ckey = self.frame_content_key(spec, stage, seed)
+            entry = None if self.force else self.manifest.fresh(image_id, ckey, "key")
+            if entry is not None:
+                self.manifest.record(image_id, dict(entry, source_key=skey))
+                return ImageOutcome(spec.id, frame, "cached", time.perf_counter() - t0, kind="frame")
+            from pipeline.render import render_image, write_png
+
+            rgb, _, timings = render_image(stage, self.preset, seed, spec.title)
+            files = frame_paths(self.preset.key, spec.id, frame, self.root)
+            files["png"].parent.mkdir(parents=True, exist_ok=True)
+            tw = time.perf_counter()
+            write_png(files["png"], rgb)
+            timings["write"] = time.perf_counter() - tw + timings.pop("overlay")
+            timings["geometry"] = geometry_s
+            self.manifest.record(image_id, {
+                "figure": spec.id, "frame": frame, "t": spec.frame_t(frame), "title": spec.title,
+                "key": ckey, "source_key": skey, "preset": self.preset.key, "variant": self.variant,
+                "versions": versions(), "seed": seed,
+                "files": {k: str(p.relative_to(self.manifest.path.parent)) for k, p in files.items()},
+                "timings": {k: round(v, 4) for k, v in timings.items()},
+            })
+            return ImageOutcome(spec.id, frame, "rendered", time.perf_counter() - t0, timings, kind="frame")
+        except KeyboardInterrupt:
+            raise
+        except Exception:
+            return ImageOutcome(spec.id, frame, "failed", time.perf_counter() - t0, error=traceback.format_exc(),
+                                kind="frame")
+
+    def video_key(self, spec: FigureSpec, frames: list[int]) -> str | None:
+        """Hash of the frames' recorded PNG hashes and the encoder settings; None while a frame is missing."""
+        import imageio_ffmpeg
+
+        hashes = []
+        for k in frames:
+            e = self.manifest.entries.get(Manifest.frame_id(spec.id, k)) or {}
+            h = e.get("checks", {}).get("png", {}).get("sha256")
+            if h is None or self.manifest.fresh(Manifest.frame_id(spec.id, k), e.get("key"), "key") is None:
+                return None
+            hashes.append(h)
+        return combine(VIDEO_SCHEMA, spec.fps, CRF, imageio_ffmpeg.__version__, frames, *hashes)
+
+    def _video(self, spec: FigureSpec) -> ImageOutcome | None:
+        """Encode the animation's MP4 when its frames changed (None when this build does not own all of them)."""
+        frames = spec.frame_indices(self.preset.max_frames)
+        if not frames:
+            return None
+        key = self.video_key(spec, frames)
+        if key is None:  # a --frames range left some frames unrendered: no video yet
+            return None
+        video_id = Manifest.video_id(spec.id)
+        if not self.force and self.manifest.fresh(video_id, key, "key"):
+            return ImageOutcome(spec.id, 0, "cached", kind="video")
+        self.on_start(spec.id, "video")
+        t0 = time.perf_counter()
+        try:
+            import numpy as np
+            from PIL import Image
+
+            def pictures():
+                for k in frames:
+                    with Image.open(frame_paths(self.preset.key, spec.id, k, self.root)["png"]) as im:
+                        yield np.asarray(im.convert("RGB"))
+
+            out = encode_mp4(pictures(), video_path(self.preset.key, spec.id, self.root), spec.fps)
+            self.manifest.record(video_id, {
+                "figure": spec.id, "video": True, "frames": frames, "fps": spec.fps, "key": key,
+                "preset": self.preset.key, "files": {"mp4": str(out.relative_to(self.manifest.path.parent))},
+            })
+            return ImageOutcome(spec.id, 0, "encoded", time.perf_counter() - t0, kind="video")
+        except KeyboardInterrupt:
+            raise
+        except Exception:
+            return ImageOutcome(spec.id, 0, "failed", time.perf_counter() - t0, error=traceback.format_exc(),
+                                kind="video")
+
     def _one(self, spec: FigureSpec, step: int, skey: str) -> ImageOutcome:
         image_id = Manifest.image_id(spec.id, step)
         if not self.force and self.manifest.fresh(image_id, skey, "source_key"):
             return ImageOutcome(spec.id, step, "cached")
-        self.on_start(spec.id, step)
+        self.on_start(spec.id, f"step {step + 1}")
         t0 = time.perf_counter()
         try:
             tg = time.perf_counter()
@@ -184,7 +411,8 @@ class Builder:
 
 
 def build_figures(specs: list[FigureSpec], preset, *, force: bool = False, progress: str = "auto",
-                  import_errors: dict[str, str] | None = None, root: Path | None = None) -> BuildReport | None:
+                  import_errors: dict[str, str] | None = None, root: Path | None = None,
+                  frame_range: tuple[int | None, int | None] | None = None) -> BuildReport | None:
     """Render the stale images of `specs` at `preset`, with progress and a one-line summary on stderr.
 
     The one entry point for building figures: the CLI, the deck and the image regression call it.
@@ -203,6 +431,9 @@ def build_figures(specs: list[FigureSpec], preset, *, force: bool = False, progr
         Scene modules that failed to import (module -> traceback): reported, and they make the build fail.
     root : Path, optional
         The figures folder (default: `config.paths().figures`).
+    frame_range : (int or None, int or None), optional
+        Render only the animation frames a <= k < b (0-based; None: open end).  The video is
+        encoded once every frame of the preset is there.
 
     Returns
     -------
@@ -210,7 +441,14 @@ def build_figures(specs: list[FigureSpec], preset, *, force: bool = False, progr
         None when interrupted (Ctrl-C); finished images are kept, nothing half-written is left.
     """
     from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
 
     if progress not in ("auto", "bar", "plain", "quiet"):
         raise ValueError(f"progress must be 'auto', 'bar', 'plain' or 'quiet', not {progress!r}")
@@ -220,24 +458,36 @@ def build_figures(specs: list[FigureSpec], preset, *, force: bool = False, progr
     plain = progress == "plain" or (progress == "auto" and not bar)
     bar_ui = Progress(
         TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-        console=console, disable=not bar,
+        TextColumn("eta"), TimeRemainingColumn(), console=console, disable=not bar,
     )
-    task = bar_ui.add_task("figures", total=sum(s.steps for s in specs))
+    task = bar_ui.add_task("figures", total=None)
+    done = {"n": 0, "total": 0, "rendered_s": 0.0, "rendered": 0}
 
-    def on_start(fig_id, step):
-        bar_ui.update(task, description=f"{fig_id} step {step + 1}")
+    def on_start(fig_id, what):
+        bar_ui.update(task, description=f"{fig_id} {what}")
 
     def on_image(o):
-        bar_ui.advance(task)
+        if o.kind != "video":
+            bar_ui.advance(task)
+            done["n"] += 1
+        if o.status == "rendered":
+            done["rendered_s"] += o.seconds
+            done["rendered"] += 1
         if plain and o.status != "cached":
-            console.print(f"  {o.status:8s} {o.fig_id} step {o.step + 1}  {o.seconds:6.1f}s")
+            left = done["total"] - done["n"]
+            eta = f"  eta ≤{left * done['rendered_s'] / done['rendered']:.0f}s" \
+                if o.kind == "frame" and done["rendered"] and left else ""
+            console.print(f"  {o.status:8s} {o.fig_id} {o.what}  {o.seconds:6.1f}s{eta}")
         if o.status == "failed" and o.error and not o.error.startswith("skipped"):
-            bar_ui.console.print(f"[red]failed[/red] {o.fig_id} step {o.step + 1}:\n{o.error}")
+            bar_ui.console.print(f"[red]failed[/red] {o.fig_id} {o.what}:\n{o.error}")
 
     t0 = time.perf_counter()
     try:
         with bar_ui:
-            builder = Builder(preset, root=root, force=force, on_image=on_image, on_start=on_start)
+            builder = Builder(preset, root=root, force=force, on_image=on_image, on_start=on_start,
+                              frame_range=frame_range)
+            done["total"] = builder.planned(specs)
+            bar_ui.update(task, total=done["total"])
             report = builder.build(specs)
     except KeyboardInterrupt:
         console.print("\ninterrupted: finished images are kept, nothing half-written was left")
@@ -247,8 +497,11 @@ def build_figures(specs: list[FigureSpec], preset, *, force: bool = False, progr
         console.print(f"\nerror: scene module {module} failed to import; its figures were not built:\n{tb}",
                       markup=False, highlight=False)
     rendered, cached, failed = (report.count(s) for s in ("rendered", "cached", "failed"))
+    frames = sum(o.kind == "frame" and o.status == "rendered" for o in report.outcomes)
+    videos = report.count("encoded")
+    anim = f" ({frames} of them animation frames; {videos} videos encoded)" if frames or videos else ""
     console.print(
-        f"{preset.key} [{report.variant}]: {rendered} rendered, {cached} cached, {failed} failed "
+        f"{preset.key} [{report.variant}]: {rendered} rendered{anim}, {cached} cached, {failed} failed "
         f"in {time.perf_counter() - t0:.1f}s; manifest {builder.manifest.path}", markup=False, highlight=False
     )
     if report.failed_figures:
@@ -306,9 +559,16 @@ def prune_stale(specs_by_id: dict, root: Path | None = None) -> list[Path]:
         manifest = Manifest(folder / "manifest.json")
         gone = []
         for image_id, e in manifest.entries.items():
-            fig_id, _, k = image_id.rpartition("#")
-            spec = specs_by_id.get(fig_id)
-            if spec is None or not k.isdigit() or int(k) > spec.steps:
+            if "@" in image_id:  # an animation frame 'id@f017' or its video 'id@video'
+                fig_id, _, k = image_id.rpartition("@")
+                spec = specs_by_id.get(fig_id)
+                keep = spec is not None and getattr(spec, "frames", 0) > 0 and (
+                    k == "video" or (k[:1] == "f" and k[1:].isdigit() and int(k[1:]) < spec.frames))
+            else:
+                fig_id, _, k = image_id.rpartition("#")
+                spec = specs_by_id.get(fig_id)
+                keep = spec is not None and k.isdigit() and int(k) <= spec.steps
+            if not keep:
                 gone.append(image_id)
                 for rel in e.get("files", {}).values():
                     f = folder / rel

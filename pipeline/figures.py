@@ -3,6 +3,15 @@
 A figure is a function of its step (0-based) returning a `Stage`.  Ids look like
 `part1/euler_axis`; a figure with `steps=k` is the same scene at k parameter values,
 as the tutorial's repeated slides are.
+
+An animated figure (`frames=N`) is also a function of a continuous parameter: called
+as `func(t=t)` with t = k / (N - 1) for frame k, it returns the Stage of that moment.
+Its stills are still `func(step)`, so one function serves both::
+
+    @figure("part2/x_motion", "...", steps=2, frames=120, fps=30)
+    def x_motion(step=None, *, t=None):
+        t = (0.0, 1.0)[step] if t is None else t
+        ...
 """
 
 from __future__ import annotations
@@ -35,6 +44,12 @@ class FigureSpec:
     module: str
     source_file: str
     line: int = 0  # where @figure stands in source_file (0: unknown)
+    frames: int = 0  # frames of the animation (0: a still figure)
+    fps: int = 30
+
+    @property
+    def animated(self) -> bool:
+        return self.frames > 0
 
     @property
     def where(self) -> str:
@@ -63,6 +78,35 @@ class FigureSpec:
         if not isinstance(out, Stage):
             raise TypeError(f"{self.id}: the scene function must return a Stage, got {type(out).__name__}")
         return out
+
+    def frame_t(self, frame: int) -> float:
+        """The parameter t in [0, 1] of frame `frame` (0-based): frame / (frames - 1)."""
+        if not self.animated:
+            raise ValueError(f"{self.id} is not an animation (declare frames=N in @figure)")
+        if not 0 <= frame < self.frames:
+            raise ValueError(f"{self.id} has frames 0..{self.frames - 1}, not {frame}")
+        return frame / (self.frames - 1) if self.frames > 1 else 0.0
+
+    def frame_stage(self, frame: int):
+        """Build the Stage of one animation frame (0-based): the scene function called with t=frame_t(frame)."""
+        from pipeline.stage import Stage
+
+        t = self.frame_t(frame)
+        out = self.load()(t=t)
+        if not isinstance(out, Stage):
+            raise TypeError(f"{self.id}: the scene function must return a Stage, got {type(out).__name__}")
+        return out
+
+    def frame_indices(self, max_frames: int | None = None) -> list[int]:
+        """The frames to render: all of them, or `max_frames` of them evenly spread, first and last kept
+        (a reduced preset renders a subset of the full animation's frames, at the same t)."""
+        if not self.animated or max_frames == 0:
+            return []
+        if max_frames is None or max_frames >= self.frames:
+            return list(range(self.frames))
+        if max_frames == 1:
+            return [0]
+        return sorted({round(k * (self.frames - 1) / (max_frames - 1)) for k in range(max_frames)})
 
     def image_title(self, step: int) -> str:
         """The title drawn on the image of `step` (0-based): "(k/n)" is added for multi-step figures."""
@@ -115,13 +159,18 @@ class DuplicateFigure(ValueError):
 REGISTRY = Registry()
 
 
-def figure(id: str, title: str, steps: int = 1):
+def figure(id: str, title: str, steps: int = 1, frames: int = 0, fps: int = 30):
     """Register a scene function as a figure.
 
-    id:    "partN/name" (lower case, digits, underscores).
-    title: shown on the image and in the deck.
-    steps: how many parameter values the figure is shown at; the function gets the
-           0-based step (a function with no parameters is allowed when steps == 1).
+    id:     "partN/name" (lower case, digits, underscores).
+    title:  shown on the image and in the deck.
+    steps:  how many parameter values the figure is shown at; the function gets the
+            0-based step (a function with no parameters is allowed when steps == 1).
+    frames: 0 for a still figure; N >= 2 makes it an animation of N frames, the function
+            then also takes a keyword-only `t` in [0, 1] (frame k has t = k / (N - 1)).
+            Every frame must have the same scene structure (shapes, materials, vertex
+            counts) and the same camera, so Dr.Jit compiles once (docs/design.md §5).
+    fps:    frames per second of the animation's video.
     """
     if not _ID.match(id):
         raise ValueError(f"figure id {id!r} must look like 'part1/name' (lower case, digits, underscores)")
@@ -129,15 +178,24 @@ def figure(id: str, title: str, steps: int = 1):
         raise ValueError(f"figure {id!r}: steps must be a positive integer, got {steps!r}")
     if not title:
         raise ValueError(f"figure {id!r} needs a title")
+    if not isinstance(frames, int) or isinstance(frames, bool) or frames < 0 or frames == 1:
+        raise ValueError(f"figure {id!r}: frames must be 0 (a still) or an integer >= 2, got {frames!r}")
+    if not isinstance(fps, int) or isinstance(fps, bool) or not 1 <= fps <= 120:
+        raise ValueError(f"figure {id!r}: fps must be an integer from 1 to 120, got {fps!r}")
 
     def register(func):
-        if steps > 1 and not inspect.signature(func).parameters:
+        params = inspect.signature(func).parameters
+        if steps > 1 and not params:
             raise TypeError(f"figure {id!r} has {steps} steps, so its function must take the step")
+        if frames and ("t" not in params or params["t"].kind is not inspect.Parameter.KEYWORD_ONLY):
+            raise TypeError(f"figure {id!r} has {frames} frames, so its function must take a keyword-only t, "
+                            "e.g. def f(step=None, *, t=None)")
         try:
             line = inspect.getsourcelines(func)[1]
         except (OSError, TypeError):
             line = 0
-        REGISTRY.add(FigureSpec(id, title, steps, func, func.__module__, inspect.getsourcefile(func) or "", line))
+        REGISTRY.add(FigureSpec(id, title, steps, func, func.__module__, inspect.getsourcefile(func) or "", line,
+                                frames, fps))
         return func
 
     return register
@@ -184,7 +242,8 @@ def discover(root: Path | None = None, lazy: bool = False) -> Registry:
                 for f in data["figures"]:
                     if f["id"] not in REGISTRY.figures:
                         REGISTRY.figures[f["id"]] = FigureSpec(f["id"], f["title"], f["steps"], None, f["module"],
-                                                               f["source_file"], f.get("line", 0))
+                                                               f["source_file"], f.get("line", 0),
+                                                               f.get("frames", 0), f.get("fps", 30))
                 return REGISTRY
         except (OSError, ValueError, KeyError):
             pass  # a damaged index only costs the imports
@@ -201,7 +260,8 @@ def discover(root: Path | None = None, lazy: bool = False) -> Registry:
             REGISTRY.import_errors[name] = traceback.format_exc()
     if not REGISTRY.import_errors:
         figures = [{"id": s.id, "title": s.title, "steps": s.steps, "module": s.module, "source_file": s.source_file,
-                    "line": s.line} for s in REGISTRY.figures.values() if s.module.startswith("scenes.")]
+                    "line": s.line, "frames": s.frames, "fps": s.fps}
+                   for s in REGISTRY.figures.values() if s.module.startswith("scenes.")]
         try:
             atomic_write_text(index, json.dumps({"key": _index_key(root), "check": _index_check(figures),
                                                  "figures": figures}, indent=1))

@@ -32,6 +32,11 @@ class Preset:
     max_depth: int
     denoise: bool = True
     overrides: tuple = field(default=(), compare=True)
+    # Animations: how many frames a build at this preset renders (None: all; 0: none; k: k frames
+    # evenly spread, first and last kept), and whether it renders the figures' stills at all.
+    # Neither changes a pixel of any image, so neither is in the cache keys (`as_dict`).
+    max_frames: int | None = None
+    stills: bool = True
 
     def __post_init__(self):
         for what in ("width", "height"):
@@ -46,6 +51,9 @@ class Preset:
                     f"preset {self.name!r}: {what} must be a power of four (1, 4, 16, 64, 256, 1024: "
                     f"a square power of two for the stratified multijitter sampler) up to {MAX_SPP}, got {n}"
                 )
+        if self.max_frames is not None and (not isinstance(self.max_frames, int) or self.max_frames < 0):
+            raise ValueError(f"preset {self.name!r}: max_frames must be None or an integer >= 0, "
+                             f"got {self.max_frames!r}")
         if self.max_depth < 2:
             raise ValueError(f"preset {self.name!r}: max_depth must be >= 2, got {self.max_depth}")
 
@@ -88,8 +96,12 @@ class Preset:
 # power of four); render ~5 s on two idle cores (13 s under load), a shell figure ~2-3x that.
 # ci: 16 spp costs ~0.3 s at 320x180 and keeps the noise floor of CI image diffs low.
 # max_depth is the same everywhere so a ci image looks like its final image (glass needs >= 8).
+# anim_ci: the animations' CI check: 160x90, 8 frames of each animation (the first, the last and six
+# evenly between, the same t as in the full animation), no stills (the ci preset checks those; it
+# renders no animation frames).
 PRESETS: dict[str, Preset] = {
-    "ci": Preset("ci", 320, 180, spp=16, aov_spp=4, max_depth=12),
+    "ci": Preset("ci", 320, 180, spp=16, aov_spp=4, max_depth=12, max_frames=0),
+    "anim_ci": Preset("anim_ci", 160, 90, spp=16, aov_spp=4, max_depth=12, max_frames=8, stills=False),
     "draft": Preset("draft", 960, 540, spp=16, aov_spp=4, max_depth=12),
     "final": Preset("final", 1920, 1080, spp=16, aov_spp=4, max_depth=12),
 }

@@ -16,9 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline import executor
+
 FPS = 24
 SCHEMA = "video-1"
-CRF = 20
+CRF = executor.CRF
 
 
 def _load(paths: list[Path]) -> list[np.ndarray]:
@@ -67,30 +69,29 @@ def video_key(paths: list[Path], hold: float, fade: float) -> str:
 
 
 def write_video(paths: list[Path], out: Path, hold: float = 1.0, fade: float = 0.5) -> Path:
-    """Encode the step images `paths` to `out` (.mp4), written atomically."""
-    import imageio_ffmpeg
-
+    """Encode the step images `paths` to `out` (.mp4), written atomically (the animations' encoder,
+    `executor.encode_mp4`)."""
     stills = _load([Path(p) for p in paths])
-    h, w = stills[0].shape[:2]
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.stem}.{os.getpid()}.tmp.mp4")
-    writer = imageio_ffmpeg.write_frames(
-        str(tmp), (w, h), fps=FPS, codec="libx264", pix_fmt_out="yuv420p", quality=None,
-        macro_block_size=2, ffmpeg_log_level="error",
-        output_params=["-crf", str(CRF), "-preset", "medium", "-movflags", "+faststart", "-an"],
-    )
-    try:
-        writer.send(None)
-        for frame in frame_sequence(stills, hold, fade):
-            writer.send(np.ascontiguousarray(frame))
-        writer.close()
-        os.replace(tmp, out)
-    except BaseException:
-        writer.close()
-        tmp.unlink(missing_ok=True)
-        raise
-    return out
+    return executor.encode_mp4(frame_sequence(stills, hold, fade), Path(out), FPS)
+
+
+def copy_animation(spec, preset_key: str, dest: Path) -> Path:
+    """Copy the MP4 of animation `spec` built at `preset_key` to `dest` (a file), for the deck.
+
+    Raises FileNotFoundError, naming the build command, when the animation has not been built.
+    """
+    import shutil
+
+    src = executor.video_path(preset_key, spec.id)
+    if not src.is_file():
+        raise FileNotFoundError(f"{spec.id}: no video at {src}; run `python -m pipeline build {spec.id} "
+                                f"-q {preset_key}`")
+    dest = Path(dest)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    tmp = dest.with_name(f".{dest.name}.{os.getpid()}.tmp")
+    shutil.copyfile(src, tmp)
+    os.replace(tmp, dest)
+    return dest
 
 
 def cached_video(paths: list[Path], cache_dir: Path, hold: float = 1.0, fade: float = 0.5) -> tuple[Path, bool]:

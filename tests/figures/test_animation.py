@@ -1,0 +1,133 @@
+"""Animated figures: the registry's t, the frames as cache entries, the video keyed on the frames."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pipeline.cache import Manifest
+from pipeline.executor import Builder, animation_seed, frame_paths, video_path
+from pipeline.figures import FigureSpec, figure
+from pipeline.presets import get_preset
+from pipeline.stage import Stage
+from tests.support import small_stage
+
+TINY_ANIM = get_preset("anim_ci").override(width=64, height=36, spp=4)
+
+
+def anim_spec(tmp_path, name, func, frames=5, steps=1, fps=10):
+    src = tmp_path / f"{name}.py"
+    if not src.exists():
+        src.write_text(f"# scene {name}\n")
+    return FigureSpec(f"part9/{name}", name.title(), steps, func, "tests", str(src), 0, frames, fps)
+
+
+def test_figure_validates_frames_and_t_signature():
+    with pytest.raises(ValueError, match="frames must be 0"):
+        figure("part9/a1", "t", frames=1)
+    with pytest.raises(ValueError, match="fps must be"):
+        figure("part9/a2", "t", frames=4, fps=0)
+    with pytest.raises(TypeError, match="keyword-only t"):
+        figure("part9/a3", "t", frames=4)(lambda step=None, t=None: None)  # t positional: refused
+
+
+def test_frame_t_and_reduced_frame_sets(tmp_path):
+    s = anim_spec(tmp_path, "ts", lambda step=None, *, t=None: small_stage(), frames=120)
+    assert s.frame_t(0) == 0.0 and s.frame_t(119) == 1.0 and s.frame_t(17) == pytest.approx(17 / 119)
+    with pytest.raises(ValueError, match="frames 0..119"):
+        s.frame_t(120)
+    eight = s.frame_indices(8)
+    assert len(eight) == 8 and eight[0] == 0 and eight[-1] == 119
+    assert np.all(np.diff(eight) >= 16) and np.all(np.diff(eight) <= 18)  # evenly spread
+    assert s.frame_indices(None) == list(range(120)) and s.frame_indices(0) == []
+    assert anim_spec(tmp_path, "few", s.func, frames=3).frame_indices(8) == [0, 1, 2]
+    assert get_preset("ci").max_frames == 0 and get_preset("anim_ci").max_frames == 8
+    assert get_preset("draft").max_frames is None
+
+
+def test_stills_and_frames_come_from_one_function(tmp_path):
+    seen = []
+
+    def f(step=None, *, t=None):
+        seen.append((step, t))
+        return small_stage(x=0.0 if t is None else t)
+
+    s = anim_spec(tmp_path, "both", f, frames=3, steps=2)
+    assert isinstance(s.stage(1), Stage) and isinstance(s.frame_stage(2), Stage)
+    assert seen == [(1, None), (None, 1.0)]
+
+
+def _read_video(path: Path) -> list[np.ndarray]:
+    import imageio_ffmpeg
+
+    gen = imageio_ffmpeg.read_frames(str(path))
+    meta = next(gen)
+    w, h = meta["size"]
+    return [np.frombuffer(b, np.uint8).reshape(h, w, 3) for b in gen]
+
+
+def test_frames_are_cache_entries_and_the_video_follows_them(tmp_path):
+    out = tmp_path / "figures"
+    calls = []
+
+    def moving(step=None, *, t=None):
+        calls.append(t)
+        return small_stage(x=0.8 * (t or 0.0))
+
+    s = anim_spec(tmp_path, "move", moving, frames=5)
+    report = Builder(TINY_ANIM, root=out).build([s])
+    assert [(o.kind, o.status) for o in report.outcomes] == [("frame", "rendered")] * 5 + [("video", "encoded")]
+    manifest = Manifest(out / TINY_ANIM.key / "manifest.json")
+    for k in range(5):
+        e = manifest.entries[Manifest.frame_id(s.id, k)]
+        assert e["seed"] == animation_seed(s.id) and e["t"] == pytest.approx(k / 4)
+        assert frame_paths(TINY_ANIM.key, s.id, k, out)["png"].name == f"frame{k:03d}.png"
+    mp4 = video_path(TINY_ANIM.key, s.id, out)
+    decoded = _read_video(mp4)
+    assert len(decoded) == 5 and decoded[0].shape == (36, 64, 3)
+    # the video's frames are the PNGs (up to H.264 at crf 20)
+    from PIL import Image
+
+    png = np.asarray(Image.open(frame_paths(TINY_ANIM.key, s.id, 3, out)["png"]).convert("RGB"), float)
+    assert np.abs(decoded[3].astype(float) - png).mean() < 6.0
+    assert np.abs(decoded[0].astype(float) - png).mean() > np.abs(decoded[3].astype(float) - png).mean()
+
+    # No-op rebuild: nothing rendered, nothing encoded, the scene not called.
+    n, mtime = len(calls), mp4.stat().st_mtime_ns
+    again = Builder(TINY_ANIM, root=out).build([s])
+    assert {o.status for o in again.outcomes} == {"cached"} and len(calls) == n
+    assert mp4.stat().st_mtime_ns == mtime
+
+    # An edit that changes only the last frame's scene re-renders that frame alone, then re-encodes.
+    def edited(step=None, *, t=None):
+        return small_stage(x=0.8 * (t or 0.0), colour="B" if t == 1.0 else "T")
+
+    Path(s.source_file).write_text("# scene move, edited\n")
+    s2 = dataclasses.replace(s, func=edited)
+    third = Builder(TINY_ANIM, root=out).build([s2])
+    assert [(o.kind, o.step, o.status) for o in third.outcomes] == (
+        [("frame", k, "cached") for k in range(4)] + [("frame", 4, "rendered"), ("video", 0, "encoded")])
+    assert len(_read_video(mp4)) == 5
+
+
+def test_frame_range_renders_part_and_holds_the_video(tmp_path):
+    out = tmp_path / "figures"
+    s = anim_spec(tmp_path, "part", lambda step=None, *, t=None: small_stage(x=t or 0.0), frames=4)
+    first = Builder(TINY_ANIM, root=out, frame_range=(1, 3)).build([s])
+    assert [(o.step, o.status) for o in first.outcomes] == [(1, "rendered"), (2, "rendered")]  # no video yet
+    assert not video_path(TINY_ANIM.key, s.id, out).exists()
+    rest = Builder(TINY_ANIM, root=out).build([s])
+    assert [(o.kind, o.step, o.status) for o in rest.outcomes] == [
+        ("frame", 0, "rendered"), ("frame", 1, "cached"), ("frame", 2, "cached"), ("frame", 3, "rendered"),
+        ("video", 0, "encoded")]
+    assert len(_read_video(video_path(TINY_ANIM.key, s.id, out))) == 4
+
+
+def test_ci_preset_renders_no_frames_and_anim_ci_no_stills(tmp_path):
+    s = anim_spec(tmp_path, "mixed", lambda step=None, *, t=None: small_stage(x=t or 0.0), frames=3, steps=2)
+    ci = get_preset("ci").override(width=64, height=36, spp=4)
+    assert Builder(ci, root=tmp_path / "a").planned([s]) == 2
+    assert Builder(TINY_ANIM, root=tmp_path / "b").planned([s]) == 3
