@@ -14,7 +14,7 @@ help:
 	@echo "make deck-pdf [QUALITY=...]                                    ... and figures/deck/deck.pdf (headless Chromium)"
 	@echo "make test                                                      unit tests + image diffs (sets up .venv)"
 	@echo "make diff | make update-refs [FIG=...]                         image regression / accept references"
-	@echo "make bench                                                     benchmarks (algebra, render, build, deck)"
+	@echo "make bench                                                     benchmarks (algebra, render, build, deck, animation)"
 	@echo "make lint | make clean | make setup"
 
 setup: $(STAMP)
@@ -57,6 +57,7 @@ bench: $(STAMP)
 	@$(PYTHON) bench/bench_render.py --figure 'part1/frames_2d#2' --figure 'part1/euler_axis#3'
 	@$(PYTHON) bench/bench_build.py
 	@$(PYTHON) bench/bench_deck.py
+	@$(PYTHON) bench/bench_anim.py
 
 lint: $(STAMP)
 	@$(PYTHON) -m ruff check .

@@ -220,6 +220,7 @@ def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir
                     files[f"img/{f.fig_id}/step{k}.png"] = src
                 if f.video:
                     videos[_video_name(f)] = (srcs, f.hold, f.fade)
+    files.update(animation_files(specs, preset))
     missing = [str(p) for p in files.values() if not p.exists()]
     if missing:
         raise DeckError(f"rendered images are missing (was figures/{preset.key} removed during the build?): "
@@ -269,6 +270,23 @@ def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir
     result.timings = timings
     log(result.summary())
     return result
+
+
+def animation_files(specs, preset) -> dict[str, Path]:
+    """The deck's copies of the animations among `specs` built at `preset`: deck path -> source.
+
+    `video/<id>.anim.mp4` is the animation (figures/<preset>/<id>/<name>.mp4) and `img/<id>/poster.png`
+    its first frame.  Presets that render no frames (ci) give none; the page shows the stills then.
+    """
+    from pipeline.executor import frame_paths, video_path
+
+    out = {}
+    for spec in specs:
+        frames = spec.frame_indices(preset.max_frames) if spec.frames else []
+        if frames and video_path(preset.key, spec.id).is_file():
+            out[f"video/{spec.id}.anim.mp4"] = video_path(preset.key, spec.id)
+            out[f"img/{spec.id}/poster.png"] = frame_paths(preset.key, spec.id, frames[0])["png"]
+    return out
 
 
 def _copy(src: Path, dst: Path) -> None:

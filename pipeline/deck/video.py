@@ -11,7 +11,6 @@ system-wide.  Videos are cached by a hash of the step images and the settings
 from __future__ import annotations
 
 import hashlib
-import os
 from pathlib import Path
 
 import numpy as np
@@ -73,25 +72,6 @@ def write_video(paths: list[Path], out: Path, hold: float = 1.0, fade: float = 0
     `executor.encode_mp4`)."""
     stills = _load([Path(p) for p in paths])
     return executor.encode_mp4(frame_sequence(stills, hold, fade), Path(out), FPS)
-
-
-def copy_animation(spec, preset_key: str, dest: Path) -> Path:
-    """Copy the MP4 of animation `spec` built at `preset_key` to `dest` (a file), for the deck.
-
-    Raises FileNotFoundError, naming the build command, when the animation has not been built.
-    """
-    import shutil
-
-    src = executor.video_path(preset_key, spec.id)
-    if not src.is_file():
-        raise FileNotFoundError(f"{spec.id}: no video at {src}; run `python -m pipeline build {spec.id} "
-                                f"-q {preset_key}`")
-    dest = Path(dest)
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    tmp = dest.with_name(f".{dest.name}.{os.getpid()}.tmp")
-    shutil.copyfile(src, tmp)
-    os.replace(tmp, dest)
-    return dest
 
 
 def cached_video(paths: list[Path], cache_dir: Path, hold: float = 1.0, fade: float = 0.5) -> tuple[Path, bool]:
