@@ -7,8 +7,9 @@ count, reduced to a stub of length `STUB` (hidden under a marker) before it star
 """
 
 import numpy as np
+import trimesh
 
-from pipeline.scene import arrow, curve_tube
+from pipeline.scene import Shape, arrow, curve_tube
 
 STUB = 1e-3  # the drawn length of a piece that has not started yet (under the marker where it will start)
 
@@ -26,8 +27,9 @@ def arc_points(axis, angle, *, radius, start, center, pitch, samples=97):
 def steady_arc(axis, angle, *, radius, start, center, pitch, tube_radius=0.012, material="angle", samples=97):
     """An angle arc with an arrowhead whose mesh has the same vertex count at every angle > 0.
 
-    Returns [tube, head]: the tube runs along `arc_points` to where the head begins; the head is an
-    arrow along the arc's last stretch ending exactly at the point of `angle`.
+    Returns [arc]: one Shape (role "arc", anchored along the arc, like `angle_arc`'s): a tube along
+    `arc_points` to where the head begins, and an arrowhead along the arc's last stretch ending exactly
+    at the point of `angle`.
     """
     angle = max(float(angle), 1e-3)
     head = min(6.0 * tube_radius / radius, 0.5 * angle)  # radians of arc under the head
@@ -35,9 +37,15 @@ def steady_arc(axis, angle, *, radius, start, center, pitch, tube_radius=0.012, 
                       samples=samples)
     tip_pts = arc_points(axis, angle, radius=radius, start=start, center=center, pitch=pitch, samples=samples)
     foot = arc_points(axis, angle - head, radius=radius, start=start, center=center, pitch=pitch, samples=2)[-1]
-    return [curve_tube(body, radius=tube_radius, material=material, name="angle_arc"),
-            arrow(foot, tip_pts[-1], radius=tube_radius, head_length=0.999 * np.linalg.norm(tip_pts[-1] - foot),
-                  head_radius=2.5 * tube_radius, material=material, name="angle_arc")]
+    tube = curve_tube(body, radius=tube_radius, material=material)
+    head = arrow(foot, tip_pts[-1], radius=tube_radius, head_length=0.999 * np.linalg.norm(tip_pts[-1] - foot),
+                 head_radius=2.5 * tube_radius, material=material)
+    mesh = trimesh.Trimesh(np.concatenate([tube.mesh.vertices, head.mesh.vertices]),
+                           np.concatenate([tube.mesh.faces, head.mesh.faces + len(tube.mesh.vertices)]),
+                           process=False, validate=False)
+    anchor = np.concatenate([np.asarray(center, float)[None], tip_pts[:: max(1, samples // 12)], tip_pts[-1:]])
+    return [Shape(mesh, material, np.concatenate([tube.vertex_normals(), head.vertex_normals()]), None,
+                  "angle_arc", "arc", anchor)]
 
 
 def growing_segment(curve, lo, hi, value, *, samples=48):

@@ -43,7 +43,7 @@ def _camera():
 CAMERA = _camera()
 
 
-STILLS = (0.5,)  # the still: halfway
+STILLS = (0.7,)  # the still: past halfway (at 0.4-0.5 the B axis points at the camera)
 
 
 @functools.cache
