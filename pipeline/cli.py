@@ -171,9 +171,21 @@ def _regress(args, specs, registry) -> int:
                            import_errors=registry.import_errors)
     if report is None:
         return 130
+    animated = [s for s in specs if s.animated]
+    anim = None
+    if animated:
+        anim = build_figures(animated, get_preset(ANIM_PRESET), progress=_progress_mode(args))
+        if anim is None:
+            return 130
     if args.command == "update-refs":
         from pipeline.config import paths
 
+        if anim is not None:
+            done, bad = _accept_frames(animated, anim)
+            print(f"accepted animation frame references for {len(done)} animations")
+            if bad:
+                print("error: refused animation frames (render failed): " + ", ".join(bad), file=sys.stderr)
+                return 1
         accepted, refused = update_references(specs, report)
         print(f"accepted references for {len(accepted)} figures into {paths().references}")
         if refused:
@@ -188,10 +200,85 @@ def _regress(args, specs, registry) -> int:
         print(f"FAIL {r.fig_id} step {r.step + 1}: {r.status}: {'; '.join(r.reasons)}", file=sys.stderr)
     for name in diff.stale:
         print(f"FAIL reference for a figure that no longer exists: {name}", file=sys.stderr)
+    frame_failures = _diff_frames(animated, anim) if anim is not None else []
+    for line in frame_failures:
+        print(f"FAIL {line}", file=sys.stderr)
     worst = max((r.metrics.get("flip_mean", 0.0) for r in diff.rows), default=0.0)
     print(f"image diff: {len(diff.rows) - len(failed)} of {len(diff.rows)} images pass "
           f"(worst mean FLIP {worst:.4f}); report {diff.path}")
-    return 0 if diff.ok and report.ok else 1
+    return 0 if diff.ok and report.ok and not frame_failures and (anim is None or anim.ok) else 1
+
+
+#: The preset animations are checked at against tests/reference/<id>/frameNNN.png.
+ANIM_PRESET = "anim_ci"
+
+
+def frame_reference(fig_id: str, frame: int) -> Path:
+    """tests/reference/<partN>/<name>/frameNNN.png (the anim_ci render of that frame)."""
+    from pipeline.config import paths
+    from pipeline.executor import frame_name
+
+    return paths().references / fig_id / f"{frame_name(frame)}.png"
+
+
+def _accept_frames(specs, report) -> tuple[list[str], list[str]]:
+    """Copy the anim_ci frames of `specs` to the references; (accepted ids, refused ids)."""
+    import json
+    import shutil
+
+    from pipeline.compare.regress import VARIANTS, reference_variants
+    from pipeline.config import paths
+    from pipeline.executor import frame_paths
+    from pipeline.files import atomic_write_text
+
+    preset = get_preset(ANIM_PRESET)
+    failed, done, bad = set(report.failed_figures), [], []
+    for spec in specs:
+        if spec.id in failed:
+            bad.append(spec.id)
+            continue
+        keep = set()
+        for k in spec.frame_indices(preset.max_frames):
+            dst = frame_reference(spec.id, k)
+            dst.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(frame_paths(preset.key, spec.id, k)["png"], dst)
+            keep.add(dst.name)
+        for old in dst.parent.glob("frame*.png"):
+            if old.name not in keep:
+                old.unlink()
+        done.append(spec.id)
+    if done:
+        variants = reference_variants()
+        variants.update({fig_id: report.variant for fig_id in done})
+        atomic_write_text(paths().references / VARIANTS, json.dumps(dict(sorted(variants.items())), indent=1) + "\n")
+    return done, bad
+
+
+def animation_frame_diff(specs, variant: str) -> list[str]:
+    """Compare each anim_ci frame of `specs` with its reference (the stills' rule: tight for the
+    references' own variant, else loose); a line per failing frame and per missing video frame count."""
+    from pipeline.compare.regress import reference_variants
+    from pipeline.compare.rule import compare_images, load_png, rule_for
+    from pipeline.executor import frame_paths
+
+    preset = get_preset(ANIM_PRESET)
+    refs = reference_variants()
+    out = []
+    for spec in specs:
+        rule, _ = rule_for(variant, refs.get(spec.id))
+        for k in spec.frame_indices(preset.max_frames):
+            ref, new = frame_reference(spec.id, k), frame_paths(preset.key, spec.id, k)["png"]
+            if not ref.exists() or not new.exists():
+                out.append(f"{spec.id} frame {k}: {'no reference' if new.exists() else 'not rendered'}")
+                continue
+            cmp = compare_images(load_png(ref), load_png(new), rule)
+            if not cmp.passed:
+                out.append(f"{spec.id} frame {k}: " + "; ".join(cmp.reasons))
+    return out
+
+
+def _diff_frames(specs, report) -> list[str]:
+    return animation_frame_diff(specs, report.variant)
 
 
 def _deck(args) -> int:
