@@ -22,6 +22,8 @@ EPILOG = """examples:
   python -m pipeline update-refs part1/euler_axis   accept new references for one figure
   python -m pipeline deck -q ci --pdf               the slide deck (figures/deck/) and its PDF
   python -m pipeline video part1/belt_trick -q ci   a multi-step figure as an MP4
+  python -m pipeline video part2/rotation_line_motion -q draft   an animation's MP4
+  python -m pipeline build 'part2/*_motion' -q anim_ci --frames 0:4   some frames of animations
   python -m pipeline clean -q ci                    remove the ci outputs
 """
 
@@ -35,6 +37,20 @@ def _quality(parser: argparse.ArgumentParser, default: str = "final") -> None:
 
 def _progress(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true", help="plain log lines instead of a progress bar")
+
+
+def _frame_range(text: str) -> tuple[int | None, int | None]:
+    """'a:b', 'a:' or ':b' -> (a, b) with None for an open end."""
+    a, sep, b = text.partition(":")
+    try:
+        if not sep:
+            raise ValueError
+        lo, hi = (int(a) if a else None), (int(b) if b else None)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--frames takes A:B (e.g. 0:30, 60: or :10), not {text!r}") from None
+    if (lo is not None and lo < 0) or (lo is not None and hi is not None and hi <= lo):
+        raise argparse.ArgumentTypeError(f"--frames {text}: need 0 <= A < B")
+    return lo, hi
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -54,6 +70,8 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--height", type=int, help="override the preset's height (pixels)")
     b.add_argument("--spp", type=int, help="override the preset's samples per pixel (a power of four: 4, 16, 64, ...)")
     b.add_argument("--force", action="store_true", help="re-render even when the cache is fresh")
+    b.add_argument("--frames", metavar="A:B", type=_frame_range,
+                   help="animations: only frames A <= k < B (0-based, as in frameNNN.png; A: or :B open)")
     _progress(b)
     d = sub.add_parser("diff", help="render at the ci preset and compare with tests/reference (HTML report)")
     d.add_argument("patterns", nargs="*", help="figure ids or glob patterns (default: all)")
@@ -71,7 +89,8 @@ def _parser() -> argparse.ArgumentParser:
     dk.add_argument("--out", help="output folder (default: figures/deck)")
     dk.add_argument("--check", action="store_true", help="only check the slides (ids, steps, LaTeX)")
     _progress(dk)
-    v = sub.add_parser("video", help="render (through the cache) a multi-step figure and write it as an MP4")
+    v = sub.add_parser("video", help="render (through the cache) an animation, or a multi-step figure as a "
+                                     "cross-fade, and write it as an MP4")
     v.add_argument("figure", help="figure id, e.g. part1/belt_trick")
     _quality(v)
     v.add_argument("-o", "--output", help="output file (default: figures/video/<preset>/<id>.mp4)")
@@ -106,6 +125,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "list":
         for s in specs:
             steps = f"{s.steps} steps" if s.steps > 1 else "1 step"
+            if s.frames:
+                steps += f", {s.frames} frames"
             print(f"{s.id:34s} {steps:9s} {s.title}")
         _report_import_errors(registry.import_errors)
         return 1 if registry.import_errors else 0
@@ -135,7 +156,7 @@ def _build(args, specs, import_errors) -> int:
         return 2
     try:
         report = build_figures(specs, preset, force=args.force, progress=_progress_mode(args),
-                               import_errors=import_errors)
+                               import_errors=import_errors, frame_range=args.frames)
     except OSError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
@@ -152,9 +173,21 @@ def _regress(args, specs, registry) -> int:
                            import_errors=registry.import_errors)
     if report is None:
         return 130
+    animated = [s for s in specs if s.animated]
+    anim = None
+    if animated:
+        anim = build_figures(animated, get_preset(ANIM_PRESET), progress=_progress_mode(args))
+        if anim is None:
+            return 130
     if args.command == "update-refs":
         from pipeline.config import paths
 
+        if anim is not None:
+            done, bad = _accept_frames(animated, anim)
+            print(f"accepted animation frame references for {len(done)} animations")
+            if bad:
+                print("error: refused animation frames (render failed): " + ", ".join(bad), file=sys.stderr)
+                return 1
         accepted, refused = update_references(specs, report)
         print(f"accepted references for {len(accepted)} figures into {paths().references}")
         if refused:
@@ -169,10 +202,85 @@ def _regress(args, specs, registry) -> int:
         print(f"FAIL {r.fig_id} step {r.step + 1}: {r.status}: {'; '.join(r.reasons)}", file=sys.stderr)
     for name in diff.stale:
         print(f"FAIL reference for a figure that no longer exists: {name}", file=sys.stderr)
+    frame_failures = _diff_frames(animated, anim) if anim is not None else []
+    for line in frame_failures:
+        print(f"FAIL {line}", file=sys.stderr)
     worst = max((r.metrics.get("flip_mean", 0.0) for r in diff.rows), default=0.0)
     print(f"image diff: {len(diff.rows) - len(failed)} of {len(diff.rows)} images pass "
           f"(worst mean FLIP {worst:.4f}); report {diff.path}")
-    return 0 if diff.ok and report.ok else 1
+    return 0 if diff.ok and report.ok and not frame_failures and (anim is None or anim.ok) else 1
+
+
+#: The preset animations are checked at against tests/reference/<id>/frameNNN.png.
+ANIM_PRESET = "anim_ci"
+
+
+def frame_reference(fig_id: str, frame: int) -> Path:
+    """tests/reference/<partN>/<name>/frameNNN.png (the anim_ci render of that frame)."""
+    from pipeline.config import paths
+    from pipeline.executor import frame_name
+
+    return paths().references / fig_id / f"{frame_name(frame)}.png"
+
+
+def _accept_frames(specs, report) -> tuple[list[str], list[str]]:
+    """Copy the anim_ci frames of `specs` to the references; (accepted ids, refused ids)."""
+    import json
+    import shutil
+
+    from pipeline.compare.regress import VARIANTS, reference_variants
+    from pipeline.config import paths
+    from pipeline.executor import frame_paths
+    from pipeline.files import atomic_write_text
+
+    preset = get_preset(ANIM_PRESET)
+    failed, done, bad = set(report.failed_figures), [], []
+    for spec in specs:
+        if spec.id in failed:
+            bad.append(spec.id)
+            continue
+        keep = set()
+        for k in spec.frame_indices(preset.max_frames):
+            dst = frame_reference(spec.id, k)
+            dst.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(frame_paths(preset.key, spec.id, k)["png"], dst)
+            keep.add(dst.name)
+        for old in dst.parent.glob("frame*.png"):
+            if old.name not in keep:
+                old.unlink()
+        done.append(spec.id)
+    if done:
+        variants = reference_variants()
+        variants.update({fig_id: report.variant for fig_id in done})
+        atomic_write_text(paths().references / VARIANTS, json.dumps(dict(sorted(variants.items())), indent=1) + "\n")
+    return done, bad
+
+
+def animation_frame_diff(specs, variant: str) -> list[str]:
+    """Compare each anim_ci frame of `specs` with its reference (the stills' rule: tight for the
+    references' own variant, else loose); a line per failing frame and per missing video frame count."""
+    from pipeline.compare.regress import reference_variants
+    from pipeline.compare.rule import compare_images, load_png, rule_for
+    from pipeline.executor import frame_paths
+
+    preset = get_preset(ANIM_PRESET)
+    refs = reference_variants()
+    out = []
+    for spec in specs:
+        rule, _ = rule_for(variant, refs.get(spec.id))
+        for k in spec.frame_indices(preset.max_frames):
+            ref, new = frame_reference(spec.id, k), frame_paths(preset.key, spec.id, k)["png"]
+            if not ref.exists() or not new.exists():
+                out.append(f"{spec.id} frame {k}: {'no reference' if new.exists() else 'not rendered'}")
+                continue
+            cmp = compare_images(load_png(ref), load_png(new), rule)
+            if not cmp.passed:
+                out.append(f"{spec.id} frame {k}: " + "; ".join(cmp.reasons))
+    return out
+
+
+def _diff_frames(specs, report) -> list[str]:
+    return animation_frame_diff(specs, report.variant)
 
 
 def _deck(args) -> int:
@@ -216,6 +324,8 @@ def _video(args) -> int:
     except (UnknownFigure, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    if spec.animated and not args.steps:
+        return _animation_video(spec, preset, args.output)
     bad = [k for k in steps if k > spec.steps]
     if bad:
         print(f"error: {spec.id} has steps 1..{spec.steps}, not {bad[0]}", file=sys.stderr)
@@ -228,6 +338,26 @@ def _video(args) -> int:
     frames = [image_paths(preset.key, spec.id, k - 1)["png"] for k in steps]
     out = Path(args.output) if args.output else paths().figures / "video" / preset.key / f"{spec.id}.mp4"
     write_video(frames, out, args.hold, args.fade)
+    print(f"wrote {out}")
+    return 0
+
+
+def _animation_video(spec, preset, output) -> int:
+    """Build the animation's frames and MP4 through the cache; copy it to `output` when given."""
+    import shutil
+
+    from pipeline.executor import build_figures, video_path
+
+    report = build_figures([spec], preset, progress="plain")
+    if report is None:
+        return 130
+    if not report.ok:
+        return 1
+    out = video_path(preset.key, spec.id)
+    if output:
+        Path(output).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(out, output)
+        out = Path(output)
     print(f"wrote {out}")
     return 0
 
