@@ -11,11 +11,26 @@ from dataclasses import replace
 
 import numpy as np
 
-from pipeline.scene import Camera, Label, Stage, curve_tube, disc, figure, great_circle, marker, quaternion, triad
+from pipeline.scene import (
+    Camera,
+    Label,
+    Stage,
+    curve_tube,
+    disc,
+    figure,
+    great_circle,
+    marker,
+    palette,
+    quaternion,
+    triad,
+)
 
 from ._ball import ball_outline, ball_points, hemisphere, hemisphere_colours, sphere_points, steady_camera, unit
 from ._motion import bounds_anchors, growing_segment
-from .frame_pairs import BALL_C, PLANE_MAT, QA, QB, R, great_circle_points, plane_normal
+from .frame_pairs import BALL_C, QA, QB, R, great_circle_points, plane_normal
+
+# The arc's plane, faint: the moving point stays in it (the still dropped its plane; the motion needs it).
+PLANE_MAT = palette.Material("plastic", palette.srgb_to_linear("#c9bfa8"), roughness=0.5, opacity=0.45)
 
 FRAMES = 90
 TRIAD_AT = np.array([-2.2, 0.0, 0.0])
