@@ -5,10 +5,15 @@ colours the same way.  Colours are *linear* RGB in [0, 1] (Mitsuba's working
 space); the sRGB curve is applied only when a PNG is written.
 
 Meaning is fixed across the deck:
-    T red, N green, B blue (frame axes);
-    northern hemisphere (q0 >= 0) warm, southern (q0 < 0) cool;
-    Frenet blue, parallel transport green, geodesic reference orange,
-    optimal framing purple.
+    T red, N green, B blue: the first, second and third columns of a frame R(q)
+    (on a surface, [e1 e2 N], so the surface normal is the blue third column);
+    northern hemisphere (q0 >= 0) warm orange, southern (q0 < 0) cool cyan;
+    rotation axis gold, angles magenta;
+    framings of a curve: Frenet brown, parallel transport teal, geodesic
+    reference rose, optimal violet -- each at CIEDE2000 >= 20 from every axis,
+    hemisphere, axis and angle colour and from each other, so a framing's tube
+    never reads as an axis, a hemisphere or another framing
+    (tests/test_palette.py checks it).
 """
 
 from __future__ import annotations
@@ -49,9 +54,9 @@ def to_hex(linear) -> str:
 # `Label(colour=...)` takes these names (or an explicit '#rrggbb').
 TEXT: dict[str, str] = {
     "T": "#a8200f", "N": "#1d7a45", "B": "#1f4f9e",
-    "axis": "#8a6a00", "angle": "#9c1046",
-    "north": "#b35900", "south": "#1b6b8f",
-    "frenet": "#1f4f9e", "parallel": "#1d7a45", "geodesic": "#b35900", "optimal": "#6c2c91",
+    "axis": "#856600", "angle": "#9c1046",
+    "north": "#a85200", "south": "#00728f",
+    "frenet": "#5e4028", "parallel": "#00594e", "geodesic": "#b23c8c", "optimal": "#7422b8",
     "ink": "#1a1a1a", "grey": "#555555", "curve": "#3a3a44",
     "vector": "#3a3a48", "image": "#5e2a80", "midway": "#8a5aa3", "mirror": "#3c6496",
 }
@@ -77,10 +82,10 @@ NORTH = srgb_to_linear("#f28e2b")  # q0 >= 0: warm orange
 SOUTH = srgb_to_linear("#4aa3c8")  # q0 < 0: cool cyan-blue
 
 # Framings of a curve.
-FRENET = srgb_to_linear("#2b6cd4")  # blue
-PARALLEL = srgb_to_linear("#2ca25f")  # green
-GEODESIC = srgb_to_linear("#f28e2b")  # orange
-OPTIMAL = srgb_to_linear("#8e44ad")  # purple
+FRENET = srgb_to_linear("#7a4a10")  # brown
+PARALLEL = srgb_to_linear("#00695c")  # teal
+GEODESIC = srgb_to_linear("#f47aa8")  # rose
+OPTIMAL = srgb_to_linear("#8f2bd9")  # violet
 
 # Neutrals and accents.
 AXIS = srgb_to_linear("#e8b62c")  # rotation axis n-hat: gold
