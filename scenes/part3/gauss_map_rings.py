@@ -7,6 +7,8 @@ frame with the same tangent T(s) (the frame spun by φ about T), a great circle 
 projects to an ellipse through q(s).  As s runs, the ring slides along the curve.
 """
 
+from functools import lru_cache
+
 import numpy as np
 
 from pipeline.algebra import curves
@@ -33,7 +35,9 @@ _T0 = _H.tangent(0.0)
 TURN = np.array([_T0, np.cross([1.0, 0.0, 0.0], _T0), [1.0, 0.0, 0.0]])
 HELIX = curves.Curve("helix on its side", lambda t, k: _H.derivative(t, k) @ TURN.T, _H.domain)
 S = HELIX.parameters(361)
-RING_AT = (55, 130, 245)  # sample indices of the rings, one per step
+# Sample indices of the rings, one per step: where the ring is seen obliquely (neither face-on,
+# when it would trace the ball's outline, nor edge-on) from the camera below.
+RING_AT = (15, 125, 200)
 PHI = np.linspace(0.0, 4 * np.pi, 240, endpoint=False)
 # View at right angles to the helix's axis (b, a, 0)/|.|, which then runs across the image.
 AXIS = np.array([0.28, 0.6, 0.0]) / np.hypot(0.28, 0.6)
@@ -41,6 +45,8 @@ AZIMUTH = np.degrees(np.arctan2(AXIS[1], AXIS[0])) - 90.0
 CURVE_AT = -2.3 * AXIS
 BALL_AT = 1.55 * AXIS
 BALL = 1.25  # drawn radius of the unit ball
+TUBE = 0.055  # the helix tube's radius
+TRIAD = 0.8  # triad arm length
 
 
 def gauss_map():
@@ -53,29 +59,48 @@ def ring(k):
     return frames.tangent_fibre(gauss_map().q[RING_AT[k]], PHI)
 
 
-@figure("part3/gauss_map_rings", title="The quaternion Gauss map and its sliding rings", steps=STEPS)
-def gauss_map_rings(step):
+def scene(step):
+    """(objects, labels) of one step."""
     g = gauss_map()
     pts = CURVE_AT + HELIX(S) - HELIX(S).mean(axis=0)
     i = RING_AT[step]
-    t_i = g.frames[i][:, 0]
+    f = g.frames[i]
+    x_i = ball_points(g.q[i:i + 1], BALL_AT, BALL)[0]
+    x_end = ball_points(g.q[-1:], BALL_AT, BALL)[0]
     objects = [
-        frame_tube(pts, g.frames, radius=0.075, material="parallel", stripe=STRIPE),
-        triad(g.frames[i], origin=pts[i], length=0.55, radius=0.022),
-        great_circle(t_i, radius=0.42, center=pts[i], tube_radius=0.016, material="angle"),
+        frame_tube(pts, g.frames, radius=TUBE, material="parallel", stripe=STRIPE),
+        triad(f, origin=pts[i], length=TRIAD, radius=0.026),
+        great_circle(f[:, 0], radius=0.5, center=pts[i], tube_radius=0.016, material="angle"),
         ball_shell(BALL_AT, BALL),
         ball_curve(g.q, BALL_AT, BALL, radius=0.045),
-        marker(ball_points(g.q[i:i + 1], BALL_AT, BALL)[0], radius=0.07),
+        marker(x_i, radius=0.085),
+        marker(x_end, radius=0.055, material="south"),
+        curve_tube(ball_points(ring(step), BALL_AT, BALL), radius=0.016, closed=True, material="angle"),
     ]
-    objects.append(curve_tube(ball_points(ring(step), BALL_AT, BALL), radius=0.016, closed=True, material="angle"))
-    x_i = ball_points(g.q[i:i + 1], BALL_AT, BALL)[0]
     labels = [
-        Label(r"$\hat{\mathbf{T}}$", at=pts[i] + 0.72 * t_i, colour="T", size=0.85),
-        Label(r"$\phi$", at=pts[i] + 0.55 * g.frames[i][:, 2] + 0.3 * g.frames[i][:, 1], colour="angle",
-              size=0.85),
+        Label(r"$\hat{\mathbf{T}}$", at=pts[i] + 1.2 * TRIAD * f[:, 0], colour="T", size=0.85),
+        Label(r"$\hat{\mathbf{N}}$", at=pts[i] + 1.2 * TRIAD * f[:, 1], colour="N", size=0.85),
+        Label(r"$\hat{\mathbf{B}}$", at=pts[i] + 1.2 * TRIAD * f[:, 2], colour="B", size=0.85),
+        Label(r"$\phi$", at=pts[i] + 0.62 * (f[:, 1] - f[:, 2]) / np.sqrt(2), colour="angle", size=0.85),
         Label(r"$q(s)$", at=x_i + (0.0, 0.0, 0.3), size=0.9),
-        Label(r"$q = 1$", at=BALL_AT + (0.0, 0.0, -0.22), colour="curve", size=0.7),
+        Label(r"$q(0) = 1$", at=BALL_AT + (0.0, 0.0, -0.22), colour="curve", size=0.7),
+        Label(r"$q(L)$", at=x_end, colour="south", size=0.7, offset=(0.0, -1.0)),
     ]
-    return Stage(objects=objects, labels=labels,
-                 camera=Camera.looking_at(target=(0, 0, 0), azimuth=AZIMUTH + 28, elevation=26),
-                 caption=f"s = {S[i]:.2f}: the ring q(s)(cos φ/2, sin φ/2, 0, 0) = all frames with tangent T(s)")
+    return objects, labels
+
+
+@lru_cache(maxsize=1)
+def camera() -> Camera:
+    """One view for all steps, fitted to all of them."""
+    view = dict(target=(0, 0, 0), azimuth=AZIMUTH + 28, elevation=26)
+    whole = [Stage(objects=o, labels=lab, camera=Camera.looking_at(**view)).fit_points()
+             for o, lab in map(scene, range(STEPS))]
+    return Camera.looking_at(**view, frame=np.concatenate(whole))
+
+
+@figure("part3/gauss_map_rings", title="The quaternion Gauss map and its sliding rings", steps=STEPS)
+def gauss_map_rings(step):
+    objects, labels = scene(step)
+    return Stage(objects=objects, labels=labels, camera=camera(),
+                 caption=f"s = {S[RING_AT[step]]:.2f}: the ring q(s)(cos φ/2, sin φ/2, 0, 0) = all frames with "
+                         "tangent T(s)")

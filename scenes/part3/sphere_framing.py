@@ -6,7 +6,9 @@ quaternions q = (cos θ/2, −sin θ/2 sin φ, sin θ/2 cos φ, 0) of those fram
 vector parts: q₃ ≡ 0, so the map fills the unit disc of the (q₁, q₂) plane, latitude θ going
 to the circle of radius sin θ/2.  The north pole goes to the centre q = 1; the whole rim
 (q₀ = 0) is the south pole, where the frame is singular (it depends on the direction φ from
-which the pole is approached).
+which the pole is approached): the frames on the ring 15° from the south pole spin twice about
+N as φ goes once round.  Seen from a little below the equator (no floor), so that the south pole
+and the frames round it are in view.
 """
 
 import numpy as np
@@ -30,11 +32,22 @@ from pipeline.scene import (
 from ._common import ball_points
 
 GRID = surface_frames.sphere_geodesic_reference(n_theta=13, n_phi=17)  # theta step 15°, phi step 22.5°
-LATITUDES = (3, 6, 9)  # theta = 45°, 90°, 135°
+LATITUDES = (3, 7, 11)  # theta = 45°, 105°, 165°: the last ring close round the singular south pole
 EVERY_PHI = 2  # frames every 45° of azimuth
 SPHERE_AT = np.array([-1.55, 0.0, 0.0])
 DISC_AT = np.array([1.45, 0.0, 0.0])
 DISC = 1.2  # drawn radius of the unit ball / disc
+AZIMUTH, ELEVATION = -90.0, -22.0
+VIEW = np.array([np.cos(np.radians(ELEVATION)) * np.cos(np.radians(AZIMUTH)),
+                 np.cos(np.radians(ELEVATION)) * np.sin(np.radians(AZIMUTH)), np.sin(np.radians(ELEVATION))])
+MIN_FACE_ON = 0.45  # a triad is drawn only where each arm projects to at least this share of its length
+
+
+def face_on(frame) -> float:
+    """The smallest projected share sqrt(1 − (d·arm)²) of a frame's three arms, d the view direction."""
+    return float(np.sqrt(1.0 - (VIEW @ frame) ** 2).min())
+
+
 SURFACE = palette.Material("plastic", palette.srgb_to_linear("#cfcdc6"), roughness=0.5)
 
 
@@ -55,13 +68,13 @@ def sphere_framing():
                                     closed=True, material="geodesic"))
         for j in range(0, len(GRID.v) - 1, EVERY_PHI):
             p = SPHERE_AT + GRID.points[i, j]
-            objects.append(triad(GRID.frames[i, j], origin=p, length=0.3, radius=0.013))
+            if face_on(GRID.frames[i, j]) >= MIN_FACE_ON and (GRID.points[i, j] @ VIEW) > -0.2:
+                objects.append(triad(GRID.frames[i, j], origin=p, length=0.3, radius=0.013))
             objects.append(marker(ball_points(GRID.q[i, j:j + 1], DISC_AT, DISC)[0], radius=0.035,
                                   material="geodesic"))
         objects.append(great_circle((0, 0, 1), radius=DISC * np.sin(th[i] / 2), center=DISC_AT, tube_radius=0.012,
                                     material="geodesic"))
     objects += [
-        marker(SPHERE_AT + (0, 0, 1.0), radius=0.05, material="north"),
         marker(SPHERE_AT + (0, 0, -1.0), radius=0.05, material="angle"),
         disc(DISC_AT, normal=(0, 0, 1), radius=DISC, thickness=0.01, material="ghost"),
         great_circle((0, 0, 1), radius=DISC, center=DISC_AT, tube_radius=0.022, material="angle"),
@@ -69,17 +82,18 @@ def sphere_framing():
         marker(DISC_AT, radius=0.05, material="north"),
     ]
     labels = [
-        Label("north pole", at=SPHERE_AT + (0.0, 0.0, 1.3), colour="north", size=0.85),
-        Label(r"$q = 1$", at=DISC_AT + (0.0, 0.0, 0.2), colour="north", size=0.85),
-        Label(r"rim $q_0 = 0$: the south pole", at=DISC_AT + (0.0, -DISC, -0.32), colour="angle", size=0.85),
+        Label(r"$q = 1$: the north pole", at=DISC_AT + (0.0, 0.0, 0.2), colour="north", size=0.85),
+        Label(r"rim $q_0 = 0$: the south pole", at=DISC_AT + (0.0, -DISC, -0.5), colour="angle", size=0.85),
         Label(r"$q_1$", at=DISC_AT + (1.15 * DISC, 0.0, 0.0), colour="curve", size=0.75),
         Label(r"$q_2$", at=DISC_AT + (0.0, 1.15 * DISC, 0.0), colour="curve", size=0.75),
         Label("south pole", at=SPHERE_AT + (0.0, 0.0, -1.45), colour="angle", size=0.85),
     ]
-    f = GRID.frames[6, 12]  # the frame facing the camera (theta = 90°, phi = 270°)
-    p = SPHERE_AT + GRID.points[6, 12]
+    j = max((j for j in range(0, len(GRID.v) - 1, EVERY_PHI) if (GRID.points[7, j] @ VIEW) > 0),
+            key=lambda j: face_on(GRID.frames[7, j]))  # the most face-on drawn frame at theta = 105°
+    f = GRID.frames[7, j]
+    p = SPHERE_AT + GRID.points[7, j]
     for col, (name, ink) in enumerate(((r"$\mathbf{e}_1$", "T"), (r"$\mathbf{e}_2$", "N"), (r"$\mathbf{N}$", "B"))):
         labels.append(Label(name, at=p + 0.45 * f[:, col], colour=ink, size=0.8))
     return Stage(objects=objects, labels=labels,
-                 camera=Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=32),
+                 camera=Camera.looking_at(target=(0, 0, 0), azimuth=AZIMUTH, elevation=ELEVATION), floor=False,
                  caption="q = normalize(1 + ẑ·N, ẑ × N):  q₃ ≡ 0, latitude θ ↦ circle of radius sin θ/2")

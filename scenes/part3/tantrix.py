@@ -2,7 +2,8 @@
 
 Left: the (2, 3) torus knot (trefoil) with its tangent at one point.  Right: the same tangent
 drawn from the centre of a translucent unit sphere; as s runs once round the knot, its tip
-traces the tantrix, a closed curve on S².
+traces the tantrix, a closed curve on S².  Seen from high above, where the knot's crossings are
+clean; no floor, so no soft shadow reads as a second knot.
 """
 
 import numpy as np
@@ -43,11 +44,11 @@ def tantrix_figure():
         marker(SPHERE_AT + t0, radius=0.06),
     ]
     labels = [
-        Label(r"$\mathbf{x}(s)$", at=x0 + (-0.25, -0.1, -0.22), colour="curve"),
+        Label(r"$\mathbf{x}(s)$", at=x0, colour="curve", offset=(0.0, -1.2)),
         Label(r"$\hat{\mathbf{T}}(s)$", at=x0 + 1.05 * t0 + (0, 0, 0.15), colour="T"),
         Label(r"$\hat{\mathbf{T}}(s)$", at=SPHERE_AT + 1.3 * t0, colour="T"),
         Label(r"$S^2$", at=SPHERE_AT + (-0.85, 0.0, 1.0), colour="curve"),
     ]
     return Stage(objects=objects, labels=labels,
-                 camera=Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=45),
-                 caption="x' = v T:  the tantrix is T(s) on S²; it closes because the knot does")
+                 camera=Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=62),
+                 caption="x' = v T:  the tantrix is T(s) on S²; it closes because the knot does", floor=False)

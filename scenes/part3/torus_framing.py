@@ -6,7 +6,10 @@ u-circle (gold) and one v-circle (magenta) drawn.  Right: the quaternions
 q(u, v) = e^{uk/2} e^{−vj/2} ½(1, 1, 1, 1) of all these frames, u and v each once round twice
 (one turn takes q to −q, the same frame).  They fill the Clifford torus |z₁| = |z₂| = 1/√2 of
 S³, shown by stereographic projection from the point p = (1, 0, −1, 0)/√2 farthest from it
-(a round torus with radii √2 and 1), coloured by hemisphere.  The two coordinate circles
+(a round torus with radii √2 and 1), coloured by hemisphere; z₁ = (q₀ − q₂ + i(q₁ + q₃))/√2,
+z₂ = (q₀ + q₂ + i(q₁ − q₃))/√2 (surface_frames.clifford_coordinates).  The projection magnifies
+the part near -POLE and shrinks the part near POLE: the cool q₀ < 0 half comes out as the smaller
+inner part, as a label says.  The two coordinate circles
 become the torus's slanted Villarceau circles: great circles of S³.
 """
 
@@ -74,11 +77,13 @@ def torus_framing():
     objects += [curve_tube(project(v_circle(u)), radius=0.022, closed=True, material="angle") for u in QUARTERS]
     ucirc, vcirc = ucircs[1], vcircs[3]
     labels = [
-        Label(r"$u$", at=ucirc[45] + (0.0, 0.0, 0.2), colour="#8a6a00", size=0.9),
-        Label(r"$v$", at=vcirc[9] + (0.0, -0.15, 0.15), colour="angle", size=0.9),
+        Label(r"$u$", at=ucirc[40] + (0.0, 0.0, 0.2), colour="axis", size=0.9, offset=(0.0, 1.0)),
+        Label(r"$v$", at=vcirc[9] + (0.0, -0.15, 0.15), colour="angle", size=0.9, offset=(-1.3, 0.0)),
         Label(r"the torus in $\mathbb{R}^3$", at=TORUS_AT + (0.0, -1.35, -0.75), colour="curve", size=0.85),
         Label(r"its frames $q(u, v)$ in $S^3$", at=MAP_AT + (0.0, -1.35, -0.75), colour="curve", size=0.85),
+        Label(r"(stereographic: $q_0 < 0$ drawn small)", at=MAP_AT + (0.0, -1.35, 1.25),
+              colour="grey", size=0.65),
     ]
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=35),
-                 caption="the Clifford torus q₁q₃ = q₀q₂ (|z₁| = |z₂| = 1/√2); warm q₀ ≥ 0, cool q₀ < 0")
+                 caption="Clifford torus |z₁| = |z₂|, z₁,₂ = (q₀ ∓ q₂ + i(q₁ ± q₃))/√2; warm q₀ ≥ 0")

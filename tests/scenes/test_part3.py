@@ -116,8 +116,27 @@ def test_frenet_normal_flips_at_the_inflection_and_transport_is_continuous(step)
     # parallel transport does not spin about T: N_{i+1} has no component along B_i (to O(h²))
     spin_p = np.abs(np.sum(pt[1:, :, 1] * pt[:-1, :, 2], axis=1))
     assert spin_p.max() < 2e-3
-    # the two agree at the inflection (as the Frenet frame arrives there)
-    np.testing.assert_allclose(pt[i0], fr[i0], atol=1e-4)
+    # the two start from the same frame; on the plane curve they agree all the way to the inflection
+    np.testing.assert_allclose(pt[0], fr[0], atol=0.02)  # T: the discrete end tangent, to O(h)
+    assert abs(np.arctan2(fr[0][:, 1] @ pt[0][:, 2], fr[0][:, 1] @ pt[0][:, 1])) < 1e-9  # no turn about T
+    if step == 0:
+        np.testing.assert_allclose(pt[: i0 + 1], fr[: i0 + 1], atol=1e-3)
+
+
+def test_frenet_vs_parallel_reads_off_the_angle_tau_s_before_the_inflection():
+    m = module("part3/frenet_vs_parallel")
+    stage = REG.figures["part3/frenet_vs_parallel"].stage(1)
+    back, front, fr, pt, i0 = m.placed(1)
+    shown = [lab for lab in stage.labels if lab.text.endswith("°")]
+    before = [i for i in m.arrow_samples(len(back)) if i < i0]
+    assert len(shown) == len(before) >= 3
+    for lab, i in zip(shown, before, strict=True):
+        # the angle about T from the transported N to the Frenet N, from the frames themselves ...
+        n_f, n_p, b_p = fr[i][:, 1], pt[i][:, 1], pt[i][:, 2]
+        angle = np.degrees(np.arctan2(n_f @ b_p, n_f @ n_p))
+        # ... is tau s (the frames start together at s = 0), and that is what the label says
+        assert abs(angle - np.degrees(m.TAU * m.SPACE_S[i])) < 0.5
+        assert lab.text == f"{np.degrees(m.TAU * m.SPACE_S[i]):.0f}°" or abs(float(lab.text[:-1]) - angle) <= 0.5
 
 
 def test_frenet_frames_follow_the_torsion_on_the_space_curve():
@@ -158,13 +177,18 @@ def test_frenet_vs_parallel_tubes_carry_their_frames(step):
     assert any(is_tube_along(s, back + m.RADIUS * fr[:, :, 1], r) for s in stripes)
     assert any(is_tube_along(s, front + m.RADIUS * pt[:, :, 1], r) for s in stripes)
     assert not any(is_tube_along(s, back + m.RADIUS * pt[:, :, 1], r) for s in stripes)
-    # N arrows stand off each tube along its own N
+    # N arrows stand off each tube along its own N; slate arrows repeat the transported N on the Frenet tube
     arrows = shapes(stage, "N", name="arrow")
     assert len(arrows) == 2 * m.ARROWS
-    for curve, f in ((back, fr), (front, pt)):
+    slate = shapes(stage, "curve", name="arrow")
+    assert len(slate) == m.ARROWS
+    for curve, f, drawn in ((back, fr, arrows), (front, pt, arrows), (back, pt, slate)):
         for i in m.arrow_samples(len(curve)):
             n = f[i][:, 1]
-            assert any(arrow_spans(a, curve[i] + 0.8 * m.RADIUS * n, curve[i] + (m.RADIUS + 0.42) * n) for a in arrows)
+            assert any(arrow_spans(a, curve[i] + 0.8 * m.RADIUS * n, curve[i] + (m.RADIUS + m.ARROW) * n)
+                       for a in drawn)
+    # kappa = 0 is named on both tubes
+    assert sum(lab.text == r"$\kappa = 0$" for lab in stage.labels) == 2
     if step == 0:  # the plane S-curve: Frenet N ends up on the other side, transported N on the same
         first, last = m.arrow_samples(len(back))[[0, -1]]
         assert fr[first][:, 1] @ fr[last][:, 1] < -0.99
@@ -234,6 +258,32 @@ def test_rings_are_fibres_of_frames_with_one_tangent(step):
     ring_tubes = [s for s in shapes(stage, "angle", name="curve_tube")]
     assert len(ring_tubes) == 1
     assert is_tube_along(ring_tubes[0], m.BALL_AT + m.BALL * r[:, 1:], 0.016, closed=True)
+
+
+@pytest.mark.parametrize("step", range(3))
+def test_gauss_map_rings_are_seen_obliquely_and_the_frame_is_named(step):
+    m = module("part3/gauss_map_rings")
+    stage = REG.figures["part3/gauss_map_rings"].stage(step)
+    g = m.gauss_map()
+    i = m.RING_AT[step]
+    cam = stage.placed_camera(ASPECT)
+    view = np.asarray(cam.origin) - np.asarray(cam.target)
+    view /= np.linalg.norm(view)
+    r = m.ring(step)[:, 1:]
+    # the ring's plane: neither face-on (it would trace the ball's outline) nor edge-on
+    normal = np.linalg.svd(r - r.mean(axis=0))[2][2]
+    assert 0.25 <= abs(view @ normal) <= 0.8
+    # the frame at the marked point: three labelled arms, none pointing at the camera
+    pts = m.CURVE_AT + m.HELIX(m.S) - m.HELIX(m.S).mean(axis=0)
+    names = {lab.text: lab for lab in stage.labels}
+    for col, name in enumerate(("T", "N", "B")):
+        arm = g.frames[i][:, col]
+        lab = names[rf"$\hat{{\mathbf{{{name}}}}}$"]
+        np.testing.assert_allclose(lab.at, pts[i] + 1.2 * m.TRIAD * arm, atol=1e-12)
+        assert np.sqrt(1 - (view @ arm) ** 2) >= 0.5
+    # both ends of the Gauss map are named: q(0) = 1 at the centre, q(L) where the curve ends
+    np.testing.assert_allclose(names[r"$q(L)$"].at, m.BALL_AT + m.BALL * g.q[-1, 1:], atol=1e-12)
+    np.testing.assert_allclose(g.q[0], [1, 0, 0, 0], atol=1e-12)
 
 
 def test_gauss_map_curve_in_the_ball_is_coloured_by_hemisphere():
@@ -364,17 +414,38 @@ def test_tendril_has_the_prescribed_curvature_and_torsion():
 def test_frame_evolution_stage_shows_the_grown_frames(step):
     m = module("part3/frame_evolution")
     ev = m.grown(step)
-    pts, fr = m.laid_out(ev.points, ev.frames)
+    pts, fr = m.placed(step)
+    # placed = a rigid motion of the grown curve and its frames
+    d_grown = np.linalg.norm(ev.points[:, None] - ev.points[None, ::40], axis=2)
+    np.testing.assert_allclose(np.linalg.norm(pts[:, None] - pts[None, ::40], axis=2), d_grown, atol=1e-9)
+    np.testing.assert_allclose(np.einsum("nji,njk->nik", fr, fr), np.broadcast_to(np.eye(3), fr.shape), atol=1e-12)
+    np.testing.assert_allclose(np.linalg.det(fr), 1.0, atol=1e-12)
     stage = REG.figures["part3/frame_evolution"].stage(step)
     (tube,) = shapes(stage, "frenet", name="frame_tube")
-    assert is_tube_along(tube, pts, 0.06)
+    assert is_tube_along(tube, pts, m.RADIUS)
     tips = shapes(stage, "T", name="triad.T")
     assert len(tips) == m.TRIADS
-    for i in m.triad_samples(len(pts)):  # triads at curve points, along the grown frame there
+    cam = stage.placed_camera(ASPECT)
+    view = np.asarray(cam.origin) - np.asarray(cam.target)
+    view /= np.linalg.norm(view)
+    for i in m.triad_samples(fr):  # triads at curve points, along the grown frame there, none end-on
         for col, mat in enumerate("TNB"):
-            assert any(arrow_spans(a, pts[i], pts[i] + 0.6 * fr[i][:, col]) for a in shapes(stage, mat))
+            assert any(arrow_spans(a, pts[i], pts[i] + m.TRIAD * fr[i][:, col]) for a in shapes(stage, mat))
+            assert np.sqrt(1 - (view @ fr[i][:, col]) ** 2) >= m.MIN_FACE_ON - 0.05
     # the frames are Frenet frames of the drawn points: T along the tangent
     np.testing.assert_allclose(fr[1:-1, :, 0], frames.tangents(pts)[1:-1], atol=1e-3)
+    # "s = 0" marks the sample where the parameter is zero
+    (s0,) = [lab for lab in stage.labels if lab.text == r"$s = 0$"]
+    np.testing.assert_allclose(s0.at, pts[np.argmin(np.abs(ev.s))] - (0.0, 0.0, 0.3), atol=1e-12)  # just below it
+    assert abs(ev.s[np.argmin(np.abs(ev.s))]) < 0.02
+
+
+@pytest.mark.parametrize("fig_id", sorted(f for f, n in PART3.items() if n > 1))
+def test_part3_multi_step_figures_keep_one_camera(fig_id):
+    spec = REG.figures[fig_id]
+    cams = [spec.stage(k).placed_camera(ASPECT) for k in range(spec.steps)]
+    for c in cams[1:]:
+        assert c.origin == cams[0].origin and c.direction == cams[0].direction and c.target == cams[0].target
 
 
 # ----------------------------------------------------------------------------------------------
@@ -448,3 +519,66 @@ def test_torus_coordinate_circles_map_to_great_circles():
     expect = np.where(qq[:, :1] >= 0, palette.NORTH, palette.SOUTH)
     np.testing.assert_allclose(image.colours, expect)
     np.testing.assert_allclose(image.mesh.vertices, m.project(qq), atol=1e-12)
+
+
+# ----------------------------------------------------------------------------------------------
+# the slide's parity rule (scenes/part3.md, "Closing the frame at least cost")
+
+
+@pytest.mark.parametrize("name,closes_untwisted", [("circle", -1), ("viviani", +1)])
+def test_closing_class_follows_the_lifted_holonomy_not_delta(name, closes_untwisted):
+    """Both curves have Δ = 0; with Δₙ = 0 (no twist) the circle's frame comes back to −q(0) (its
+    transport is a 2π turn about the plane's normal: q(s) = (cos s/2, 0, 0, sin s/2) q(0)), Viviani's
+    to +q(0).  The class that optimal_framing reports for Δₙ = 0 is where transport really ends."""
+    from pipeline.algebra import optimal
+
+    curve = curves.circle() if name == "circle" else curves.viviani()
+    o = optimal.optimal_framing(curve, 400)
+    assert abs(o.defect) < 1e-8
+    (untwisted,) = [c for c in o.classes if abs(c.delta) < 1e-8]
+    assert untwisted.sign == closes_untwisted
+    # the transported end, integrated once round on its own
+    t = np.linspace(0.0, curve.period, 2001)
+    pt = frames.parallel_transport_ode(curve, t)
+    np.testing.assert_allclose(pt.q[-1], closes_untwisted * pt.q[0], atol=1e-6)
+    if name == "circle":  # the closed form
+        half = t[-1] / 2
+        expect = quaternion.multiply([np.cos(half), 0.0, 0.0, np.sin(half)], pt.q[0])
+        np.testing.assert_allclose(pt.q[-1], expect, atol=1e-6)
+
+
+def test_sphere_frames_near_the_south_pole_show_its_singularity():
+    """Round the ring 15° from the south pole, e1 (seen from below, in the x̂, ŷ directions) turns
+    twice as φ goes once round, against not at all near the north pole: the frame at the pole
+    depends on the direction of approach.  The drawn triads there are face-on to the camera."""
+    m = module("part3/sphere_framing")
+    assert 11 in m.LATITUDES and np.isclose(np.degrees(m.GRID.u[11]), 165.0)
+    fine = surface_frames.sphere_geodesic_reference(n_theta=13, n_phi=73)
+    for i, turns in ((1, 0.0), (11, 2.0)):
+        e1 = fine.frames[i, :, :, 0]
+        a = np.unwrap(np.arctan2(e1[:, 1], e1[:, 0]))
+        assert abs((a[-1] - a[0]) / (2 * np.pi) - turns) < 1e-9
+    stage = REG.figures["part3/sphere_framing"].stage(0)
+    cam = stage.placed_camera(ASPECT)
+    view = np.asarray(cam.origin) - np.asarray(cam.target)
+    view /= np.linalg.norm(view)
+    south = [a for a in shapes(stage, "T", name="triad.T") if a.mesh.vertices[:, 2].min() < m.SPHERE_AT[2] - 0.9]
+    assert len(south) >= 3  # frames round the south pole are in the picture
+    arms = [a for k in "TNB" for a in shapes(stage, k, name=f"triad.{k}")]
+    for a in arms:
+        v = np.asarray(a.mesh.vertices)
+        axis = v[np.argmax(np.linalg.norm(v - v.mean(axis=0), axis=1))] - v.mean(axis=0)
+        axis /= np.linalg.norm(axis)
+        assert np.sqrt(1 - (view @ axis) ** 2) >= m.MIN_FACE_ON - 0.1
+
+
+def test_torus_map_projection_draws_the_southern_half_small_as_the_label_says():
+    m = module("part3/torus_framing")
+    q = m.MAP.q[:-1, :-1].reshape(-1, 4)
+    r = np.linalg.norm(m.project(q) - m.MAP_AT, axis=1)
+    assert r[q[:, 0] < 0].mean() < 0.7 * r[q[:, 0] >= 0].mean()
+    stage = REG.figures["part3/torus_framing"].stage(0)
+    assert any("q_0 < 0" in lab.text and "small" in lab.text for lab in stage.labels)
+    z1, z2 = surface_frames.clifford_coordinates(q)  # the caption's z1, z2
+    np.testing.assert_allclose(z1, ((q[:, 0] - q[:, 2]) + 1j * (q[:, 1] + q[:, 3])) / np.sqrt(2), atol=1e-15)
+    np.testing.assert_allclose(z2, ((q[:, 0] + q[:, 2]) + 1j * (q[:, 1] - q[:, 3])) / np.sqrt(2), atol=1e-15)
