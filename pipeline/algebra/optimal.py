@@ -1,8 +1,9 @@
 """Optimal framing of closed curves (docs/design.md §4, Part III; Hanson's "quaternion Gauss map").
 
 The length on S³ of a framing ``q(s) = q_PT(s) (cos phi/2, sin phi/2, 0, 0)`` (parallel
-transport twisted by ``phi`` about T) is ``1/2 ∫ sqrt(kappa² + phi'²) ds``.  Parallel transport
-(``phi = 0``, length ``K_tot/2``, ``K(s) = ∫₀ˢ kappa ds``) is the shortest framing of an open
+transport twisted by ``phi`` about T) is ``1/2 ∫ sqrt(kappa² + phi'²) v ds`` (``s`` the parameter,
+``v`` the speed, ``phi'`` per unit arc length).  Parallel transport
+(``phi = 0``, length ``K_tot/2``, ``K(s) = ∫₀ˢ kappa v ds``) is the shortest framing of an open
 curve.  A closed curve's parallel transport misses closure by a rotation ``Delta`` about the
 tangent, ``Delta ≡ -∫ tau ds (mod 2 pi)``.  Closing twists ``phi(L) = -Delta_n``,
 ``Delta_n = Delta + 2 pi n``, are shortest when the twist grows with the accumulated curvature:
@@ -11,8 +12,13 @@ tangent, ``Delta ≡ -∫ tau ds (mod 2 pi)``.  Closing twists ``phi(L) = -Delta
 
 On S³ the transported end is ``q_PT(0) h`` with the holonomy ``h = (cos D/2, sin D/2, 0, 0)``,
 ``D ≡ Delta (mod 2 pi)`` but known mod 4 pi; the twisted end is ``q_PT(0) (cos (D - Delta_n)/2, ...)``,
-so the parity of ``(Delta_n - D)/(2 pi)`` decides whether the framing closes at ``+q(0)`` or
-``-q(0)``: the two classes (the two homotopy classes of closed frame loops, SO(3) = RP³).
+so the framing closes at ``+q(0)`` when ``Delta_n ≡ D (mod 4 pi)`` and at ``-q(0)`` when
+``Delta_n ≡ D + 2 pi (mod 4 pi)``: the two classes (the two homotopy classes of closed frame
+loops, SO(3) = RP³).  The rule needs the lift ``D``, not ``Delta`` mod 2 pi: a circle and
+Viviani's curve both have ``Delta = 0``, but ``D = 2 pi`` and ``D = 0``, so with ``Delta_n = 0``
+(``n = 0``) the circle closes at ``-q(0)`` and Viviani's curve at ``+q(0)``.  Arc length enters
+through the speed ``v``: ``K(s) = ∫ kappa v ds``, ``Delta ≡ -∫ tau v ds``, and ``phi'`` in the
+length is ``dphi/ds / v``, the twist per unit arc length.
 :func:`optimal_framing` returns the shortest framing of each class; :func:`minimize_closing_twist`
 cross-checks the closed form by minimizing the discrete S³ length numerically (scipy).
 """
