@@ -82,8 +82,9 @@ def sphere_framing():
         marker(DISC_AT, radius=0.05, material="north"),
     ]
     labels = [
-        Label(r"$q = 1$: the north pole", at=DISC_AT + (0.0, 0.0, 0.2), colour="north", size=0.85),
-        Label(r"rim $q_0 = 0$: the south pole", at=DISC_AT + (0.0, -DISC, -0.5), colour="angle", size=0.85),
+        Label(r"$q = 1$: the north pole", at=DISC_AT, colour="north", size=0.85, offset=(0.0, 1.6)),
+        Label(r"rim $q_0 = 0$: the south pole", at=DISC_AT + (0.0, -DISC, 0.0), colour="angle", size=0.85,
+              offset=(0.0, -2.2)),
         Label(r"$q_1$", at=DISC_AT + (1.15 * DISC, 0.0, 0.0), colour="curve", size=0.75),
         Label(r"$q_2$", at=DISC_AT + (0.0, 1.15 * DISC, 0.0), colour="curve", size=0.75),
         Label("south pole", at=SPHERE_AT + (0.0, 0.0, -1.45), colour="angle", size=0.85),
