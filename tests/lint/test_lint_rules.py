@@ -95,13 +95,11 @@ def test_linear_rgb_to_lab_matches_published_values(rgb, expected):
     np.testing.assert_allclose(linear_rgb_to_lab(rgb), expected, atol=0.02)
 
 
-def test_the_palette_meets_its_own_rule_where_it_says_so():
-    """docs/design.md §3 asks framing colours to differ from axis colours by ΔE2000 >= 20: they do not
-    all (green N = green parallel transport, blue B = blue Frenet), which is why the lint's
-    colour rule fires where a framing's tube and its same-coloured arrows meet."""
-    de = float(delta_e2000(linear_rgb_to_lab(palette.N), linear_rgb_to_lab(palette.PARALLEL)))
-    assert de < 1e-9
-    assert float(delta_e2000(linear_rgb_to_lab(palette.N), linear_rgb_to_lab(palette.FRENET))) > 20
+def test_the_palette_meets_its_own_rule():
+    """docs/design.md §3: framing colours differ from the axis colours by ΔE2000 >= 20, so a framing's tube
+    and its T/N/B arrows never share a colour (tests/test_palette.py checks every pair)."""
+    for axis, framing in ((palette.N, palette.PARALLEL), (palette.B, palette.FRENET)):
+        assert float(delta_e2000(linear_rgb_to_lab(axis), linear_rgb_to_lab(framing))) >= 20
 
 
 # --- the screen model -------------------------------------------------------------
@@ -248,8 +246,8 @@ def arrow_on_tube(tube_material):
 
 
 def test_colour_on_colour_flags_a_green_arrow_on_a_green_tube():
-    found = lint_stage(arrow_on_tube("parallel"))
-    assert [(f.rule, f.subject) for f in found] == [("colour-on-colour", "arrow[N] on curve_tube[parallel]")]
+    found = lint_stage(arrow_on_tube("N"))  # a tube in the N arrow's own green
+    assert [(f.rule, f.subject) for f in found] == [("colour-on-colour", "arrow[N] on curve_tube[N]")]
     assert found[0].measured == pytest.approx(0.0, abs=1e-9)
 
 
@@ -266,12 +264,12 @@ def test_colour_on_colour_needs_contact_not_just_a_shared_colour():
 
 @pytest.mark.parametrize("colour, flagged", [("#2ca25f", True), ("#1d7a45", True), ("#1a1a1a", False)])
 def test_colour_on_colour_flags_a_label_on_a_surface_of_its_colour(colour, flagged):
-    board = plate((0, 0, 0), (0, 1, 0), (0, 0, 1), 2.0, 1.2, thickness=0.05, material="parallel")
+    board = plate((0, 0, 0), (0, 1, 0), (0, 0, 1), 2.0, 1.2, thickness=0.05, material="N")
     word = Label("parallel transport", at=(0.1, 0, 0), colour=colour)
     found = lint_stage(Stage([board], [word], far_camera(0, 0, distance=8.0, fov=30)))
-    expected = float(delta_e2000(lint._hex_lab(colour), linear_rgb_to_lab(palette.PARALLEL)))
+    expected = float(delta_e2000(lint._hex_lab(colour), linear_rgb_to_lab(palette.N)))
     if flagged:
-        assert [(f.rule, f.subject) for f in found] == [("colour-on-colour", "parallel transport on plate[parallel]")]
+        assert [(f.rule, f.subject) for f in found] == [("colour-on-colour", "parallel transport on plate[N]")]
         assert found[0].measured == pytest.approx(expected, abs=1e-9)
     else:
         assert expected > 15 and found == []
