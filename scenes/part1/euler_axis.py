@@ -4,35 +4,48 @@ import numpy as np
 
 from pipeline.scene import Camera, Label, Stage, angle_arc, arc_midpoint, arrow, figure, quaternion, triad
 
+from ._view import with_steady_camera
+
 AXIS = np.array([1.0, 1.0, 2.0]) / np.sqrt(6.0)
 ANGLES = np.radians([40.0, 80.0, 120.0])
+STEPS = len(ANGLES)
+# Seen from here every labelled axis (T, N, B at each step, n̂) keeps >= 55% of its length on screen
+# and the θ arc (in the plane ⟂ n̂) shows 80% of its area; tests/scenes/test_part1.py measures both.
+CAMERA = Camera.looking_at(target=(0.1, 0.1, 0.45), azimuth=80, elevation=30)
+START = np.cross(AXIS, [0.0, 0.0, 1.0]) / np.linalg.norm(np.cross(AXIS, [0.0, 0.0, 1.0]))
+ARC_CENTRE = 0.35 * AXIS
 
 
 def rotation(step):
     return quaternion.from_axis_angle(AXIS, ANGLES[step])
 
 
-@figure("part1/euler_axis", title="Euler's theorem: one fixed axis n̂, one angle θ", steps=3)
-def euler_axis(step):
+def _stage(step):
     theta = ANGLES[step]
     frame = quaternion.to_matrix(rotation(step))
-    start = np.cross(AXIS, [0.0, 0.0, 1.0])
-    start /= np.linalg.norm(start)
     return Stage(
         objects=[
             triad(np.eye(3), style="ghost", length=1.0, radius=0.022),
             triad(frame, length=1.0, radius=0.03),
             arrow(-1.3 * AXIS, 1.55 * AXIS, radius=0.022, material="axis"),
-            angle_arc(AXIS, theta, radius=0.45, start=start, center=0.35 * AXIS),
+            angle_arc(AXIS, theta, radius=0.45, start=START, center=ARC_CENTRE),
         ],
         labels=[
             Label(r"$\hat{\mathbf{n}}$", at=1.72 * AXIS, colour="axis"),
-            Label(r"$\theta$", at=arc_midpoint(AXIS, theta, radius=0.6, start=start, center=0.35 * AXIS),
+            Label(r"$\theta$", at=arc_midpoint(AXIS, theta, radius=0.62, start=START, center=ARC_CENTRE),
                   colour="angle"),
             Label(r"$\hat{\mathbf{T}}$", at=1.16 * frame[:, 0], colour="T"),
             Label(r"$\hat{\mathbf{N}}$", at=1.16 * frame[:, 1], colour="N"),
             Label(r"$\hat{\mathbf{B}}$", at=1.16 * frame[:, 2], colour="B"),
         ],
-        camera=Camera.looking_at(target=(0.1, 0.1, 0.45), azimuth=30, elevation=22),
+        camera=CAMERA,
         caption=f"θ = {np.degrees(theta):.0f}° about n̂ = (1, 1, 2)/√6; grey: the identity frame",
     )
+
+
+_steady = with_steady_camera(_stage, STEPS, CAMERA)
+
+
+@figure("part1/euler_axis", title="Euler's theorem: one fixed axis n̂, one angle θ", steps=STEPS)
+def euler_axis(step):
+    return _steady(step)

@@ -5,6 +5,7 @@ import numpy as np
 from pipeline.scene import Stage, complex2d, curve_tube, figure, marker
 
 from ._plane import frame_arrows, lift, top_camera
+from ._view import with_steady_camera
 
 
 def kappa(t):
@@ -17,8 +18,7 @@ PATH = complex2d.integrate_frames(kappa, T)  # frames and points from the (a, b)
 SAMPLES = (60, 200, 340)  # where the frame is shown, one per step
 
 
-@figure("part1/frames_2d", title="Frames in 2D: T and N move continuously along the curve", steps=3)
-def frames_2d(step):
+def _stage(step):
     centre = PATH.points.mean(axis=0)
     objects = [curve_tube(lift(PATH.points - centre), radius=0.03, material="curve")]
     labels = []
@@ -32,3 +32,11 @@ def frames_2d(step):
     return Stage(objects=objects, labels=labels, camera=top_camera(target=(0, 0, 0)),
                  caption=f"t = {s:.1f}:  T' = κN,  N' = −κT")
 
+
+
+_steady = with_steady_camera(_stage, 3, top_camera(target=(0, 0, 0)))
+
+
+@figure("part1/frames_2d", title="Frames in 2D: T and N move continuously along the curve", steps=3)
+def frames_2d(step):
+    return _steady(step)

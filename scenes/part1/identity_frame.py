@@ -4,10 +4,15 @@ import numpy as np
 
 from pipeline.scene import Camera, Label, Stage, angle_arc, arc_midpoint, arrow, figure, quaternion, triad
 
+from ._view import screen_right
+
 AXIS = np.array([0.3, -0.5, 0.81])
 AXIS = AXIS / np.linalg.norm(AXIS)
 THETA = np.radians(135.0)
-LEFT, RIGHT = np.array([-1.5, 0.0, 0.0]), np.array([1.3, 0.0, 0.0])
+# From here every labelled arrow (x̂, ŷ, ẑ; M's columns; n̂) keeps >= 60% of its length on screen and
+# the θ arc ⟂ n̂ 75% of its area (tests/scenes/test_part1.py measures it); panels side by side on screen.
+AZIMUTH, ELEVATION = -35.0, 20.0
+LEFT, RIGHT = -1.5 * screen_right(AZIMUTH), 1.3 * screen_right(AZIMUTH)
 
 
 def frame():
@@ -36,6 +41,6 @@ def identity_frame():
             angle_arc(AXIS, THETA, radius=0.45, start=start, center=RIGHT + 0.3 * AXIS),
         ],
         labels=labels,
-        camera=Camera.looking_at(target=(-0.1, 0, 0.35), azimuth=-70, elevation=20),
+        camera=Camera.looking_at(target=(-0.1, 0, 0.35), azimuth=AZIMUTH, elevation=ELEVATION),
         caption="θ = 135° about n̂: tr M = 1 + 2 cos θ, and M − Mᵀ points along n̂",
     )

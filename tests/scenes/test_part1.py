@@ -43,6 +43,48 @@ def has_arrow(stage, start, end, material, tol=1e-6):
     return False
 
 
+W, H = 960, 540  # the draft image, where the lint measures
+
+
+def placed(fig_id, step=0):
+    stage = REG.figures[fig_id].stage(step)
+    return stage, stage.placed_camera(W / H)
+
+
+def length_share(cam, start, end):
+    """Projected length of the segment start-end over its length seen square-on at its midpoint's depth."""
+    a, b = np.asarray(start, float), np.asarray(end, float)
+    uv = cam.project(np.array([a, b, (a + b) / 2]), W, H)
+    f = (W / 2) / np.tan(np.radians(cam.fov) / 2)
+    return np.linalg.norm(uv[1, :2] - uv[0, :2]) / (f * np.linalg.norm(b - a) / uv[2, 2])
+
+
+def arc_area_share(cam, axis, centre, start, angle, radius=0.5, n=64):
+    """Projected area of the sector of an angle arc over its true area (each fan triangle at its own depth)."""
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    s = np.asarray(start, float) - (np.asarray(start, float) @ axis) * axis
+    s /= np.linalg.norm(s)
+    phi = np.linspace(0, angle, n)
+    rim = centre + radius * (np.cos(phi)[:, None] * s + np.sin(phi)[:, None] * np.cross(axis, s))
+    f = (W / 2) / np.tan(np.radians(cam.fov) / 2)
+    got = want = 0.0
+    for p, q in zip(rim[:-1], rim[1:], strict=True):
+        uv = cam.project(np.array([centre, p, q, (centre + p + q) / 3]), W, H)
+        (x0, y0), (x1, y1), (x2, y2) = uv[:3, :2]
+        got += abs((x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)) / 2
+        want += np.linalg.norm(np.cross(p - centre, q - centre)) / 2 * (f / uv[3, 2]) ** 2
+    return got / want
+
+
+@pytest.mark.parametrize("fig_id", [f for f, n in PART1.items() if n > 1 and f != "part1/belt_trick"])  # belt: own test
+def test_multi_step_part1_figures_keep_one_camera(fig_id):
+    """Every step of a figure is seen from the one placed camera, at every preset's aspect."""
+    spec = REG.figures[fig_id]
+    for aspect in (16 / 9, 4 / 3):
+        cams = {spec.stage(k).placed_camera(aspect) for k in range(spec.steps)}
+        assert len(cams) == 1, f"{fig_id}: {len(cams)} different cameras at aspect {aspect:.2f}"
+
+
 @pytest.mark.parametrize("fig_id,steps", sorted(PART1.items()))
 def test_every_part1_figure_exists_and_builds(fig_id, steps):
     """The figure exists with its steps (tests/scenes/test_all_figures.py builds every step)."""
@@ -73,6 +115,11 @@ def test_euler_axis_frames_fix_the_axis_and_turn_by_theta(step):
     for col, mat in enumerate("TNB"):
         assert has_arrow(stage, np.zeros(3), frame[:, col], mat)
     assert has_arrow(stage, -1.3 * m.AXIS, 1.55 * m.AXIS, "axis")
+    # Every labelled arrow reads from the shared camera (none points at it), and so does the θ arc.
+    cam = stage.placed_camera(W / H)
+    for v in [*frame.T, m.AXIS]:
+        assert length_share(cam, np.zeros(3), v) > 0.45
+    assert arc_area_share(cam, m.AXIS, m.ARC_CENTRE, m.START, m.ANGLES[step]) > 0.6
 
 
 @pytest.mark.parametrize("step", range(6))
@@ -95,6 +142,18 @@ def test_half_angle_points_give_one_frame():
     r = complex2d.frame_matrix_from_angle(m.THETA)
     np.testing.assert_allclose(complex2d.frame_matrix(ab), r, atol=1e-14)
     np.testing.assert_allclose(complex2d.frame_matrix(minus), r, atol=1e-14)
+    # The two turns drawn at the frame are the doubled angles of the points: θ and θ + 360°, and both end
+    # on the drawn T̂ (cos, sin of either turn is T).
+    turn_p, turn_m = m.doubled_angles()
+    assert np.isclose(turn_p, m.THETA) and np.isclose(turn_m, m.THETA + 2 * np.pi)
+    for turn in (turn_p, turn_m):
+        np.testing.assert_allclose([np.cos(turn), np.sin(turn)], r[:, 0], atol=1e-12)
+    # The radius lines run from the circle's centre to each point.
+    stage = REG.figures["part1/half_angle"].stage(0)
+    c = np.append(m.CIRCLE_AT, 0.0)
+    for mat, point in (("north", ab), ("south", minus)):
+        ends = [v for v in tips(stage, mat) if np.allclose(v.mean(axis=0)[:2], c[:2] + point / 2, atol=0.02)]
+        assert ends, f"no {mat} radius line from the centre to {point}"
 
 
 @pytest.mark.parametrize("step", range(4))
@@ -108,6 +167,9 @@ def test_frame_evolution_point_moves_at_half_rate(step):
     half = np.arctan2(m.PATH.ab[i][1], m.PATH.ab[i][0])
     assert np.isclose(np.angle(np.exp(1j * (frame_angle - turned))), 0, atol=1e-5)
     assert np.isclose(np.angle(np.exp(1j * (half - turned / 2))), 0, atol=1e-5)
+    # The arcs drawn are the unwrapped turns: θ = ∫κ at the frame, half of it on S¹.
+    theta, half_turn = m.turned(step)
+    assert np.isclose(theta, turned, atol=1e-5) and np.isclose(half_turn, turned / 2, atol=1e-5)
 
 
 @pytest.mark.parametrize("step", range(3))
@@ -117,6 +179,13 @@ def test_rotations_s1_multiplication_adds_angles(step):
     np.testing.assert_allclose(np.linalg.norm(pts, axis=1), 1, atol=1e-14)
     angles = np.unwrap(np.arctan2(pts[:, 1], pts[:, 0]))
     np.testing.assert_allclose(np.diff(angles), np.radians(50.0), atol=1e-12)
+    # The frame drawn is R2 of the latest point: its T̂ is at twice the point's angle (θ for the frame,
+    # θ/2 on S¹); the frame has turned twice as far as the point since the start.
+    stage = REG.figures["part1/rotations_s1"].stage(step)
+    t_hat = np.array([np.cos(2 * angles[-1]), np.sin(2 * angles[-1]), 0.0])
+    f = np.append(m.FRAME_AT, 0.0)
+    assert has_arrow(stage, f, f + 0.85 * t_hat, "T")
+    assert np.isclose(2 * (angles[-1] - angles[0]), np.radians(100.0) * (step + 1))
 
 
 def test_identity_frame_is_one_rotation_about_n():
@@ -126,6 +195,12 @@ def test_identity_frame_is_one_rotation_about_n():
     axis = np.array([skew[2, 1], skew[0, 2], skew[1, 0]]) / (2 * np.sin(m.THETA))
     np.testing.assert_allclose(axis, m.AXIS, atol=1e-12)
     assert np.isclose(np.arccos((np.trace(f) - 1) / 2), m.THETA)
+    # No labelled arrow points at the camera (the identity's x̂ ŷ ẑ, M's columns, n̂), nor is θ's arc edge-on.
+    stage, cam = placed("part1/identity_frame")
+    for o, v in [*((m.LEFT, e) for e in np.eye(3)), *((m.RIGHT, c) for c in f.T), (m.RIGHT, m.AXIS)]:
+        assert length_share(cam, o, o + v) > 0.5
+    start = np.cross(m.AXIS, [1.0, 0.0, 0.0])
+    assert arc_area_share(cam, m.AXIS, m.RIGHT + 0.3 * m.AXIS, start, m.THETA) > 0.5
 
 
 def test_composition_in_turn_equals_the_product():
