@@ -84,3 +84,14 @@ def spiral_point(axis, angle: float, r0: float, r1: float, *, start, center=(0.0
     s /= np.linalg.norm(s)
     r = r0 + (r1 - r0) * at / angle
     return np.asarray(center, float) + r * (np.cos(at) * s + np.sin(at) * np.cross(n, s))
+
+
+def dashed(start, end, *, dashes: int = 9, radius: float = 0.01, material="ghost", fill: float = 0.55) -> list:
+    """A dashed straight line from start to end: `dashes` short tubes covering `fill` of its length."""
+    a, b = np.asarray(start, float), np.asarray(end, float)
+    out = []
+    for k in range(dashes):
+        t0 = (k + (1 - fill) / 2) / dashes
+        t1 = t0 + fill / dashes
+        out.append(curve_tube(np.array([a + t0 * (b - a), a + t1 * (b - a)]), radius=radius, material=material))
+    return out

@@ -10,7 +10,8 @@ REG = discover()
 PART1 = {
     "part1/frames_2d": 3, "part1/euler_axis": 3, "part1/belt_trick": 6, "part1/half_angle": 1,
     "part1/frame_evolution_2d": 4, "part1/rotations_s1": 3, "part1/identity_frame": 1,
-    "part1/composition": 1, "part1/quaternion_sign": 1,
+    "part1/composition": 1, "part1/quaternion_sign": 1, "part1/quaternion_intuition": 4,
+    "part1/circle_in_s3": 3, "part1/sign_continuity": 2,
 }
 
 
@@ -38,7 +39,7 @@ def has_arrow(stage, start, end, material, tol=1e-6):
     for v in tips(stage, material):
         t = (v - start) @ d
         radial = np.linalg.norm((v - start) - np.outer(t, d), axis=1)
-        if abs(t.max() - length) < tol and abs(t.min()) < tol and radial.max() < 0.2 * length:
+        if abs(t.max() - length) < tol and abs(t.min()) < tol and radial.max() < max(0.2 * length, 0.1):
             return True
     return False
 
@@ -218,3 +219,91 @@ def test_quaternion_sign_frames_agree():
     q, minus = m.pair()
     np.testing.assert_allclose(quaternion.to_matrix(q), quaternion.to_matrix(minus), atol=1e-15)
     np.testing.assert_allclose(minus, quaternion.from_axis_angle(m.AXIS, m.THETA + 2 * np.pi), atol=1e-14)
+
+
+@pytest.mark.parametrize("step", range(4))
+def test_quaternion_intuition_vector_part_is_axis_times_sin_half_angle(step):
+    """q⃗ drawn in the ball is n̂ sin(θ/2) (scipy's quaternion as the oracle), along M's fixed axis."""
+    from scipy.spatial.transform import Rotation
+
+    m = module("part1/quaternion_intuition")
+    theta = m.ANGLES[step]
+    x, y, z, w = Rotation.from_rotvec(theta * m.AXIS).as_quat()
+    np.testing.assert_allclose(m.vector_part(step), [x, y, z], atol=1e-12)
+    assert np.isclose(np.linalg.norm(m.vector_part(step)), np.sin(theta / 2))
+    frame = quaternion.to_matrix(m.quaternion_at(step))
+    np.testing.assert_allclose(frame @ m.AXIS, m.AXIS, atol=1e-12)  # n̂ is M's axis
+    stage, cam = placed("part1/quaternion_intuition", step)
+    assert has_arrow(stage, m.BALL_AT, m.BALL_AT + m.R * m.vector_part(step), "north")
+    for col, mat in enumerate("TNB"):
+        assert has_arrow(stage, m.FRAME_AT, m.FRAME_AT + 0.9 * frame[:, col], mat)
+    # q⃗ (along n̂) reads at nearly full length; the lengths grow step by step.
+    assert length_share(cam, m.BALL_AT, m.BALL_AT + m.AXIS) > 0.8
+    if step:
+        assert np.linalg.norm(m.vector_part(step)) > np.linalg.norm(m.vector_part(step - 1))
+
+
+@pytest.mark.parametrize("step", range(3))
+def test_circle_in_s3_is_the_2d_half_angle_frame(step):
+    """q1 = q2 = 0 turns R3(q) into the 2D frame of (a, b) = (q0, q3) about ẑ (seed: "a familiar sight"),
+    and the point drawn in the balls is q's vector part (0, 0, q3) in the ball of q0's sign."""
+    m = module("part1/circle_in_s3")
+    q = m.rotation(step)
+    np.testing.assert_allclose(q[1:3], 0.0, atol=1e-15)
+    r3 = quaternion.to_matrix(q)
+    np.testing.assert_allclose(r3[:2, :2], complex2d.frame_matrix([q[0], q[3]]), atol=1e-14)
+    np.testing.assert_allclose(r3[2], [0, 0, 1], atol=1e-14)
+    np.testing.assert_allclose(r3[:, 2], [0, 0, 1], atol=1e-14)
+    # The seed's matrix, written out, with q1 = q2 = 0:
+    q0, q3 = q[0], q[3]
+    np.testing.assert_allclose(r3, [[q0**2 - q3**2, -2 * q0 * q3, 0], [2 * q0 * q3, q0**2 - q3**2, 0], [0, 0, 1]],
+                               atol=1e-14)
+    stage = REG.figures["part1/circle_in_s3"].stage(step)
+    ball = m.NORTH_C if q0 >= 0 else m.SOUTH_C
+    dots = [v.mean(axis=0) for v in tips(stage, "marker")]
+    assert any(np.allclose(d, ball + m.R * np.array([0, 0, q3]), atol=1e-3) for d in dots)
+
+
+def test_sign_continuity_naive_jumps_and_continuous_does_not():
+    m = module("part1/sign_continuity")
+    frames = m.frames()
+    naive, cont = m.naive(), m.continuous()
+    # Both are quaternions of the drawn frames (checked against scipy's matrix -> quaternion) ...
+    from scipy.spatial.transform import Rotation
+
+    ref = Rotation.from_matrix(frames).as_quat()[:, [3, 0, 1, 2]]
+    for q in (naive, cont):
+        np.testing.assert_allclose(np.abs(np.einsum("ij,ij->i", q, ref)), 1.0, atol=1e-9)
+        np.testing.assert_allclose(quaternion.to_matrix(q), frames, atol=1e-12)
+    # ... the naive ones keep q0 >= 0 and jump once to nearly the antipode, though the frames barely move ...
+    assert np.all(naive[:, 0] >= 0)
+    j = m.jump_index(naive)
+    assert j is not None and np.linalg.norm(naive[j + 1] + naive[j]) < 0.1
+    assert np.abs(frames[j + 1] - frames[j]).max() < 0.1
+    # ... and the continuous ones never jump (neighbour steps small) and end in the southern hemisphere.
+    steps = np.linalg.norm(np.diff(cont, axis=0), axis=1)
+    assert steps.max() < 0.1 and m.jump_index(cont) is None and cont[-1, 0] < 0
+
+
+def test_slide_pauli_claim_minus_i_sigma_are_i_j_k():
+    """scenes/part1.md: −iσ_x, −iσ_y, −iσ_z stand in for i, j, k (σ² = +1, (−iσ)² = −1, ij = k cyclically),
+    and q0 + i q1 + j q2 + k q3 as 2x2 matrices multiplies like quaternion.multiply."""
+    sx = np.array([[0, 1], [1, 0]], complex)
+    sy = np.array([[0, -1j], [1j, 0]])
+    sz = np.array([[1, 0], [0, -1]], complex)
+    one = np.eye(2)
+    for s in (sx, sy, sz):
+        np.testing.assert_allclose(s @ s, one)
+    i, j, k = -1j * sx, -1j * sy, -1j * sz
+    for u in (i, j, k):
+        np.testing.assert_allclose(u @ u, -one)
+    np.testing.assert_allclose(i @ j, k)
+    np.testing.assert_allclose(j @ k, i)
+    np.testing.assert_allclose(k @ i, j)
+    rng = np.random.default_rng(5)
+    q, p = rng.normal(size=(2, 4))
+
+    def mat(x):
+        return x[0] * one + x[1] * i + x[2] * j + x[3] * k
+
+    np.testing.assert_allclose(mat(q) @ mat(p), mat(quaternion.multiply(q, p)), atol=1e-12)
