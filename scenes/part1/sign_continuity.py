@@ -69,19 +69,19 @@ def _stage(step):
         j = jump_index(q)
         x, sign = ball_points(q, radius=R)
         for a, b in ((0, j + 1), (j + 1, SAMPLES)):
-            objects.append(curve_tube(NORTH_C + x[a:b], radius=0.022, material="north"))
-        objects += dashed(NORTH_C + x[j], NORTH_C + x[j + 1], radius=0.012, material="T", dashes=11)
+            objects.append(curve_tube(NORTH_C + x[a:b], radius=0.04, material="north"))
+        objects += dashed(NORTH_C + x[j], NORTH_C + x[j + 1], radius=0.02, material="T", dashes=11)
         labels.append(Label("jump: q → −q", at=NORTH_C + (-0.2, 0.0, R + 0.3), colour="T"))
         caption = "from_matrix alone: q0 ≥ 0 always, so at the half turn q jumps across the ball to −q"
     else:
         q = continuous()
         for pts, sign in signed_pieces(q):
-            objects.append(curve_tube(_centre(sign) + R * pts, radius=0.022,
+            objects.append(curve_tube(_centre(sign) + R * pts, radius=0.04,
                                       material="north" if sign >= 0 else "south"))
         caption = "make_continuous keeps q_i · q_(i−1) ≥ 0: the path crosses q0 = 0 into the other ball"
         x, sign = ball_points(q, radius=R)
     for i in SHOWN:
-        objects.append(marker(_centre(sign[i]) + x[i], radius=0.045, material="marker"))
+        objects.append(marker(_centre(sign[i]) + x[i], radius=0.06, material="marker"))
     labels += [Label(r"$q_{\mathrm{start}}$", at=_centre(sign[0]) + x[0] + (0.0, 0.0, -0.2), size=0.8),
                Label(r"$q_{\mathrm{end}}$", at=_centre(sign[-1]) + x[-1] + (0.0, 0.0, -0.2), size=0.8),
                Label("the frames, 50° → 310°", at=(0.0, 0.0, STRIP_Z + 0.65), size=0.8)]
