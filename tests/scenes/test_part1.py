@@ -307,3 +307,15 @@ def test_slide_pauli_claim_minus_i_sigma_are_i_j_k():
         return x[0] * one + x[1] * i + x[2] * j + x[3] * k
 
     np.testing.assert_allclose(mat(q) @ mat(p), mat(quaternion.multiply(q, p)), atol=1e-12)
+
+
+def test_quaternion_sign_turns_read_from_the_camera():
+    """Both frames' axes keep >= 60% of their length on screen and the 100° / 460° arcs (⟂ n̂) half their area."""
+    m = module("part1/quaternion_sign")
+    stage, cam = placed("part1/quaternion_sign")
+    frame = quaternion.to_matrix(m.pair()[0])
+    start = np.cross(m.AXIS, [1.0, 0.0, 0.0])
+    for origin in (m.LEFT, m.RIGHT):
+        for col in frame.T:
+            assert length_share(cam, origin, origin + 0.9 * col) > 0.6
+        assert arc_area_share(cam, m.AXIS, origin + 0.2 * m.AXIS, start, m.THETA) > 0.5
