@@ -10,7 +10,8 @@ REG = discover()
 PART1 = {
     "part1/frames_2d": 3, "part1/euler_axis": 3, "part1/belt_trick": 6, "part1/half_angle": 1,
     "part1/frame_evolution_2d": 4, "part1/rotations_s1": 3, "part1/identity_frame": 1,
-    "part1/composition": 1, "part1/quaternion_sign": 1,
+    "part1/composition": 1, "part1/quaternion_sign": 1, "part1/quaternion_intuition": 4,
+    "part1/circle_in_s3": 3, "part1/sign_continuity": 2,
 }
 
 
@@ -38,9 +39,51 @@ def has_arrow(stage, start, end, material, tol=1e-6):
     for v in tips(stage, material):
         t = (v - start) @ d
         radial = np.linalg.norm((v - start) - np.outer(t, d), axis=1)
-        if abs(t.max() - length) < tol and abs(t.min()) < tol and radial.max() < 0.2 * length:
+        if abs(t.max() - length) < tol and abs(t.min()) < tol and radial.max() < max(0.2 * length, 0.1):
             return True
     return False
+
+
+W, H = 960, 540  # the draft image, where the lint measures
+
+
+def placed(fig_id, step=0):
+    stage = REG.figures[fig_id].stage(step)
+    return stage, stage.placed_camera(W / H)
+
+
+def length_share(cam, start, end):
+    """Projected length of the segment start-end over its length seen square-on at its midpoint's depth."""
+    a, b = np.asarray(start, float), np.asarray(end, float)
+    uv = cam.project(np.array([a, b, (a + b) / 2]), W, H)
+    f = (W / 2) / np.tan(np.radians(cam.fov) / 2)
+    return np.linalg.norm(uv[1, :2] - uv[0, :2]) / (f * np.linalg.norm(b - a) / uv[2, 2])
+
+
+def arc_area_share(cam, axis, centre, start, angle, radius=0.5, n=64):
+    """Projected area of the sector of an angle arc over its true area (each fan triangle at its own depth)."""
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    s = np.asarray(start, float) - (np.asarray(start, float) @ axis) * axis
+    s /= np.linalg.norm(s)
+    phi = np.linspace(0, angle, n)
+    rim = centre + radius * (np.cos(phi)[:, None] * s + np.sin(phi)[:, None] * np.cross(axis, s))
+    f = (W / 2) / np.tan(np.radians(cam.fov) / 2)
+    got = want = 0.0
+    for p, q in zip(rim[:-1], rim[1:], strict=True):
+        uv = cam.project(np.array([centre, p, q, (centre + p + q) / 3]), W, H)
+        (x0, y0), (x1, y1), (x2, y2) = uv[:3, :2]
+        got += abs((x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)) / 2
+        want += np.linalg.norm(np.cross(p - centre, q - centre)) / 2 * (f / uv[3, 2]) ** 2
+    return got / want
+
+
+@pytest.mark.parametrize("fig_id", [f for f, n in PART1.items() if n > 1 and f != "part1/belt_trick"])  # belt: own test
+def test_multi_step_part1_figures_keep_one_camera(fig_id):
+    """Every step of a figure is seen from the one placed camera, at every preset's aspect."""
+    spec = REG.figures[fig_id]
+    for aspect in (16 / 9, 4 / 3):
+        cams = {spec.stage(k).placed_camera(aspect) for k in range(spec.steps)}
+        assert len(cams) == 1, f"{fig_id}: {len(cams)} different cameras at aspect {aspect:.2f}"
 
 
 @pytest.mark.parametrize("fig_id,steps", sorted(PART1.items()))
@@ -73,6 +116,11 @@ def test_euler_axis_frames_fix_the_axis_and_turn_by_theta(step):
     for col, mat in enumerate("TNB"):
         assert has_arrow(stage, np.zeros(3), frame[:, col], mat)
     assert has_arrow(stage, -1.3 * m.AXIS, 1.55 * m.AXIS, "axis")
+    # Every labelled arrow reads from the shared camera (none points at it), and so does the θ arc.
+    cam = stage.placed_camera(W / H)
+    for v in [*frame.T, m.AXIS]:
+        assert length_share(cam, np.zeros(3), v) > 0.45
+    assert arc_area_share(cam, m.AXIS, m.ARC_CENTRE, m.START, m.ANGLES[step]) > 0.6
 
 
 @pytest.mark.parametrize("step", range(6))
@@ -95,6 +143,18 @@ def test_half_angle_points_give_one_frame():
     r = complex2d.frame_matrix_from_angle(m.THETA)
     np.testing.assert_allclose(complex2d.frame_matrix(ab), r, atol=1e-14)
     np.testing.assert_allclose(complex2d.frame_matrix(minus), r, atol=1e-14)
+    # The two turns drawn at the frame are the doubled angles of the points: θ and θ + 360°, and both end
+    # on the drawn T̂ (cos, sin of either turn is T).
+    turn_p, turn_m = m.doubled_angles()
+    assert np.isclose(turn_p, m.THETA) and np.isclose(turn_m, m.THETA + 2 * np.pi)
+    for turn in (turn_p, turn_m):
+        np.testing.assert_allclose([np.cos(turn), np.sin(turn)], r[:, 0], atol=1e-12)
+    # The radius lines run from the circle's centre to each point.
+    stage = REG.figures["part1/half_angle"].stage(0)
+    c = np.append(m.CIRCLE_AT, 0.0)
+    for mat, point in (("north", ab), ("south", minus)):
+        ends = [v for v in tips(stage, mat) if np.allclose(v.mean(axis=0)[:2], c[:2] + point / 2, atol=0.02)]
+        assert ends, f"no {mat} radius line from the centre to {point}"
 
 
 @pytest.mark.parametrize("step", range(4))
@@ -108,6 +168,9 @@ def test_frame_evolution_point_moves_at_half_rate(step):
     half = np.arctan2(m.PATH.ab[i][1], m.PATH.ab[i][0])
     assert np.isclose(np.angle(np.exp(1j * (frame_angle - turned))), 0, atol=1e-5)
     assert np.isclose(np.angle(np.exp(1j * (half - turned / 2))), 0, atol=1e-5)
+    # The arcs drawn are the unwrapped turns: θ = ∫κ at the frame, half of it on S¹.
+    theta, half_turn = m.turned(step)
+    assert np.isclose(theta, turned, atol=1e-5) and np.isclose(half_turn, turned / 2, atol=1e-5)
 
 
 @pytest.mark.parametrize("step", range(3))
@@ -117,6 +180,13 @@ def test_rotations_s1_multiplication_adds_angles(step):
     np.testing.assert_allclose(np.linalg.norm(pts, axis=1), 1, atol=1e-14)
     angles = np.unwrap(np.arctan2(pts[:, 1], pts[:, 0]))
     np.testing.assert_allclose(np.diff(angles), np.radians(50.0), atol=1e-12)
+    # The frame drawn is R2 of the latest point: its T̂ is at twice the point's angle (θ for the frame,
+    # θ/2 on S¹); the frame has turned twice as far as the point since the start.
+    stage = REG.figures["part1/rotations_s1"].stage(step)
+    t_hat = np.array([np.cos(2 * angles[-1]), np.sin(2 * angles[-1]), 0.0])
+    f = np.append(m.FRAME_AT, 0.0)
+    assert has_arrow(stage, f, f + 0.85 * t_hat, "T")
+    assert np.isclose(2 * (angles[-1] - angles[0]), np.radians(100.0) * (step + 1))
 
 
 def test_identity_frame_is_one_rotation_about_n():
@@ -126,6 +196,12 @@ def test_identity_frame_is_one_rotation_about_n():
     axis = np.array([skew[2, 1], skew[0, 2], skew[1, 0]]) / (2 * np.sin(m.THETA))
     np.testing.assert_allclose(axis, m.AXIS, atol=1e-12)
     assert np.isclose(np.arccos((np.trace(f) - 1) / 2), m.THETA)
+    # No labelled arrow points at the camera (the identity's x̂ ŷ ẑ, M's columns, n̂), nor is θ's arc edge-on.
+    stage, cam = placed("part1/identity_frame")
+    for o, v in [*((m.LEFT, e) for e in np.eye(3)), *((m.RIGHT, c) for c in f.T), (m.RIGHT, m.AXIS)]:
+        assert length_share(cam, o, o + v) > 0.5
+    start = np.cross(m.AXIS, [1.0, 0.0, 0.0])
+    assert arc_area_share(cam, m.AXIS, m.RIGHT + 0.3 * m.AXIS, start, m.THETA) > 0.5
 
 
 def test_composition_in_turn_equals_the_product():
@@ -143,3 +219,103 @@ def test_quaternion_sign_frames_agree():
     q, minus = m.pair()
     np.testing.assert_allclose(quaternion.to_matrix(q), quaternion.to_matrix(minus), atol=1e-15)
     np.testing.assert_allclose(minus, quaternion.from_axis_angle(m.AXIS, m.THETA + 2 * np.pi), atol=1e-14)
+
+
+@pytest.mark.parametrize("step", range(4))
+def test_quaternion_intuition_vector_part_is_axis_times_sin_half_angle(step):
+    """q⃗ drawn in the ball is n̂ sin(θ/2) (scipy's quaternion as the oracle), along M's fixed axis."""
+    from scipy.spatial.transform import Rotation
+
+    m = module("part1/quaternion_intuition")
+    theta = m.ANGLES[step]
+    x, y, z, w = Rotation.from_rotvec(theta * m.AXIS).as_quat()
+    np.testing.assert_allclose(m.vector_part(step), [x, y, z], atol=1e-12)
+    assert np.isclose(np.linalg.norm(m.vector_part(step)), np.sin(theta / 2))
+    frame = quaternion.to_matrix(m.quaternion_at(step))
+    np.testing.assert_allclose(frame @ m.AXIS, m.AXIS, atol=1e-12)  # n̂ is M's axis
+    stage, cam = placed("part1/quaternion_intuition", step)
+    assert has_arrow(stage, m.BALL_AT, m.BALL_AT + m.R * m.vector_part(step), "north")
+    for col, mat in enumerate("TNB"):
+        assert has_arrow(stage, m.FRAME_AT, m.FRAME_AT + 0.9 * frame[:, col], mat)
+    # q⃗ (along n̂) reads at nearly full length; the lengths grow step by step.
+    assert length_share(cam, m.BALL_AT, m.BALL_AT + m.AXIS) > 0.8
+    if step:
+        assert np.linalg.norm(m.vector_part(step)) > np.linalg.norm(m.vector_part(step - 1))
+
+
+@pytest.mark.parametrize("step", range(3))
+def test_circle_in_s3_is_the_2d_half_angle_frame(step):
+    """q1 = q2 = 0 turns R3(q) into the 2D frame of (a, b) = (q0, q3) about ẑ (seed: "a familiar sight"),
+    and the point drawn in the balls is q's vector part (0, 0, q3) in the ball of q0's sign."""
+    m = module("part1/circle_in_s3")
+    q = m.rotation(step)
+    np.testing.assert_allclose(q[1:3], 0.0, atol=1e-15)
+    r3 = quaternion.to_matrix(q)
+    np.testing.assert_allclose(r3[:2, :2], complex2d.frame_matrix([q[0], q[3]]), atol=1e-14)
+    np.testing.assert_allclose(r3[2], [0, 0, 1], atol=1e-14)
+    np.testing.assert_allclose(r3[:, 2], [0, 0, 1], atol=1e-14)
+    # The seed's matrix, written out, with q1 = q2 = 0:
+    q0, q3 = q[0], q[3]
+    np.testing.assert_allclose(r3, [[q0**2 - q3**2, -2 * q0 * q3, 0], [2 * q0 * q3, q0**2 - q3**2, 0], [0, 0, 1]],
+                               atol=1e-14)
+    stage = REG.figures["part1/circle_in_s3"].stage(step)
+    ball = m.NORTH_C if q0 >= 0 else m.SOUTH_C
+    dots = [v.mean(axis=0) for v in tips(stage, "marker")]
+    assert any(np.allclose(d, ball + m.R * np.array([0, 0, q3]), atol=1e-3) for d in dots)
+
+
+def test_sign_continuity_naive_jumps_and_continuous_does_not():
+    m = module("part1/sign_continuity")
+    frames = m.frames()
+    naive, cont = m.naive(), m.continuous()
+    # Both are quaternions of the drawn frames (checked against scipy's matrix -> quaternion) ...
+    from scipy.spatial.transform import Rotation
+
+    ref = Rotation.from_matrix(frames).as_quat()[:, [3, 0, 1, 2]]
+    for q in (naive, cont):
+        np.testing.assert_allclose(np.abs(np.einsum("ij,ij->i", q, ref)), 1.0, atol=1e-9)
+        np.testing.assert_allclose(quaternion.to_matrix(q), frames, atol=1e-12)
+    # ... the naive ones keep q0 >= 0 and jump once to nearly the antipode, though the frames barely move ...
+    assert np.all(naive[:, 0] >= 0)
+    j = m.jump_index(naive)
+    assert j is not None and np.linalg.norm(naive[j + 1] + naive[j]) < 0.1
+    assert np.abs(frames[j + 1] - frames[j]).max() < 0.1
+    # ... and the continuous ones never jump (neighbour steps small) and end in the southern hemisphere.
+    steps = np.linalg.norm(np.diff(cont, axis=0), axis=1)
+    assert steps.max() < 0.1 and m.jump_index(cont) is None and cont[-1, 0] < 0
+
+
+def test_slide_pauli_claim_minus_i_sigma_are_i_j_k():
+    """scenes/part1.md: −iσ_x, −iσ_y, −iσ_z stand in for i, j, k (σ² = +1, (−iσ)² = −1, ij = k cyclically),
+    and q0 + i q1 + j q2 + k q3 as 2x2 matrices multiplies like quaternion.multiply."""
+    sx = np.array([[0, 1], [1, 0]], complex)
+    sy = np.array([[0, -1j], [1j, 0]])
+    sz = np.array([[1, 0], [0, -1]], complex)
+    one = np.eye(2)
+    for s in (sx, sy, sz):
+        np.testing.assert_allclose(s @ s, one)
+    i, j, k = -1j * sx, -1j * sy, -1j * sz
+    for u in (i, j, k):
+        np.testing.assert_allclose(u @ u, -one)
+    np.testing.assert_allclose(i @ j, k)
+    np.testing.assert_allclose(j @ k, i)
+    np.testing.assert_allclose(k @ i, j)
+    rng = np.random.default_rng(5)
+    q, p = rng.normal(size=(2, 4))
+
+    def mat(x):
+        return x[0] * one + x[1] * i + x[2] * j + x[3] * k
+
+    np.testing.assert_allclose(mat(q) @ mat(p), mat(quaternion.multiply(q, p)), atol=1e-12)
+
+
+def test_quaternion_sign_turns_read_from_the_camera():
+    """Both frames' axes keep >= 60% of their length on screen and the 100° / 460° arcs (⟂ n̂) half their area."""
+    m = module("part1/quaternion_sign")
+    stage, cam = placed("part1/quaternion_sign")
+    frame = quaternion.to_matrix(m.pair()[0])
+    start = np.cross(m.AXIS, [1.0, 0.0, 0.0])
+    for origin in (m.LEFT, m.RIGHT):
+        for col in frame.T:
+            assert length_share(cam, origin, origin + 0.9 * col) > 0.6
+        assert arc_area_share(cam, m.AXIS, origin + 0.2 * m.AXIS, start, m.THETA) > 0.5
