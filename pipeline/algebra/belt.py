@@ -17,12 +17,12 @@ The motion, for animation time ``s`` in [0, 1] (:func:`belt`), in arclength ``σ
   from ``R_OUT`` to ``R_IN`` and ``d(t)`` the direction ``-x̂`` (from P back towards the left plate)
   turned by ``HAND φ(t)`` about ``c(β) = (-cos β, HAND sin β, 0)``: once round the circle of
   directions through ``-x̂`` of angular radius β, leaving ``-x̂`` towards +ẑ.  ``φ`` runs at a
-  constant rate, then comes to a C² stop, so the belt enters P radially.  ``β = π (3s² - 2s³)``:
-  at ``β = 0`` and ``β = π`` the circle is a point and the loop a straight piece; at ``β = π/2`` it is
-  the great circle in the xz plane and the loop runs once around P.  In between the loop swings over
-  the plate, from the front (``HAND ŷ``) to the back.  Because ``ρ`` falls strictly, no two points
-  of the loop are at the same distance from P: the loop never meets itself, and it stays outside
-  the ball of radius ``R_IN`` around P.
+  constant rate, then comes to a C² stop, so the belt enters P radially.  β grows from 0 to π with s
+  (:func:`loop_angle`): at ``β = 0`` and ``β = π`` the circle is a point and the loop a straight
+  piece; at ``β = π/2`` it is the great circle in the xz plane and the loop runs once around P.  In
+  between the loop swings over the plate, from the front (``HAND ŷ``) to the back.  Because ``ρ``
+  falls strictly, no two points of the loop are at the same distance from P: the loop never meets
+  itself, and it stays outside the ball of radius ``R_IN`` around P.
 * **Neck** ``σ in [L_U + L_C, LENGTH]``: straight into P along +x̂.
 
 The lengths ``L_C(β)`` (integrated) and ``L_U = LENGTH - L_C - R_IN`` change with ``s``; their sum does
@@ -98,7 +98,7 @@ def _check_time(s) -> float:
 
 
 def loop_angle(s) -> float:
-    """Angular radius β of the loop's circle of directions at animation time s: ``π (3s² - 2s³)``.
+    """Angular radius β of the loop's circle of directions at animation time s: ``π (s + 3s² - 2s³)/2``.
 
     Parameters
     ----------
@@ -108,7 +108,8 @@ def loop_angle(s) -> float:
     Returns
     -------
     float
-        β in [0, π]; slow at both ends, where the loop is small and the twist changes fastest.
+        β in [0, π], increasing; half a uniform sweep and half an ease-in-out, so the loop is already
+        visible at s = 0.2 while the ends (where the twist changes fastest) still go slowly.
 
     Examples
     --------
@@ -116,7 +117,7 @@ def loop_angle(s) -> float:
     1.5707963267948966
     """
     s = _check_time(s)
-    return float(np.pi * (3 * s * s - 2 * s**3))
+    return float(0.5 * np.pi * (s + 3 * s * s - 2 * s**3))
 
 
 # ----------------------------------------------------------------------------------------------

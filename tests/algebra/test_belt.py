@@ -111,12 +111,16 @@ def test_centreline_is_the_integral_of_the_frames_T_column(states, s):
     np.testing.assert_allclose(d1 / np.linalg.norm(d1, axis=1)[:, None], T, atol=2e-3)
 
 
-@pytest.mark.parametrize("s", [0.1, 0.3, 0.6, 0.9])
+@pytest.mark.parametrize("s", np.round(np.linspace(0.0, 1.0, 21), 12))
 def test_width_direction_is_perpendicular_to_the_drawn_tangent(states, s):
+    """|N·T| with T from 4th-order finite differences of the points: below 1e-3 at the figure's
+    times; on the whole family below 4e-3, the differencing error where the curvature jumps at J
+    (largest for a small loop, s near 0 or 1)."""
     b = states[s, 2]
     d1 = finite_difference_derivatives(b.points, b.u * belt.LENGTH)[0]
     t = d1 / np.linalg.norm(d1, axis=1)[:, None]
-    assert np.max(np.abs(np.sum(t * b.frames[:, :, 1], axis=1))) < 1e-3
+    figure_time = np.isclose(s * 5, round(s * 5))
+    assert np.max(np.abs(np.sum(t * b.frames[:, :, 1], axis=1))) < (1e-3 if figure_time else 4e-3)
 
 
 @pytest.mark.parametrize("s", [0.2, 0.5, 0.8])
