@@ -1,52 +1,147 @@
-"""The belt trick: rotations "want to be doubled" to get back where you started.
+"""The belt trick: rotations "want to be doubled" to get back where they started.
 
-Two belts hang between fixed plates.  Their cross-section frames along the belt are
-quaternion paths.  Left: a 2π twist, a path from 1 to −1, which no motion with fixed
-ends undoes.  Right: a 4π twist, a closed loop on S³, shrunk step by step to the flat
-belt along an explicit family of loops.
+Two equal belts hang between fixed plates, one twisted by 2π, one by 4π (``pipeline.algebra.belt``).
+Both make the same motion: the slack near the right plate curls into a loop, the loop swings over the
+plate from the front to the back, and shrinks again.  Twist turns into the loop's writhe and back: the
+4π belt ends flat, the 2π belt ends twisted the other way.  Below each belt, its frames along the belt
+as a path on S³ in the two balls (Part II's picture, north ball q0 ≥ 0, south ball q0 < 0): the 4π
+path is a loop through q = 1 that comes off the south ball; the 2π path always ends at q = −1.
 """
+
+from functools import cache
 
 import numpy as np
 
-from pipeline.algebra import belt
-from pipeline.scene import Camera, Label, Stage, disc, figure, quaternion, ribbon
+from pipeline.algebra import belt as belts
+from pipeline.scene import Camera, Label, Stage, curve_tube, figure, marker, plate, ribbon
+from scenes.part2._ball import TEXT, ball_outline, hemisphere, signed_pieces, sphere_points, steady_camera
 
 STEPS = 6
-HEIGHT = 2.4
-SAMPLES = 161
-U = np.linspace(0.0, 1.0, SAMPLES)
-LEFT, RIGHT = np.array([-1.5, 0.0, 0.0]), np.array([1.5, 0.0, 0.0])
-# Belt frame columns: T along the belt (z), then the belt's width (x), then its face normal (y).
-BELT_AXES = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
+TIMES = np.linspace(0.0, 1.0, STEPS)
+SAMPLES = 1201
+WIDTH, THICKNESS = 0.22, 0.03
+PLATE = dict(width=0.36, height=0.36, thickness=0.14)
+# Belt origins (the left plate), in the world; each belt's two balls (north above south) stand under
+# its right plate, clear of the hanging part and of the loop.
+ORIGINS = {1: np.array([-6.0, 0.0, 0.0]), 2: np.array([0.3, 0.0, 0.0])}
+BALL_RADIUS = 0.74
+PATH_RADIUS = 0.045
+BALL_AT = (np.array([4.66, 0.0, -1.86]), np.array([4.66, 0.0, -3.64]))
+TITLE_Z = 2.05  # the belt's name above it; its twist and writhe under that
+CAPTIONS = (
+    "s = 0: slack belts between fixed plates, twisted by 2π and by 4π",
+    "s = 0.2: twist curls up into a loop next to the right plate",
+    "s = 0.4: the loop swings over the right plate, front to back",
+    "s = 0.6: the loop has passed over the plate",
+    "s = 0.8: the loop shrinks and takes twist with it",
+    "s = 1: the starting shape again: 4π twist gone, 2π twist reversed",
+)
 
 
-def belt_paths(step):
-    """The two belts' quaternion paths at this step: (2π path, 4π family member)."""
-    s = step / (STEPS - 1)
-    return belt.twist(U, turns=1.0), belt.shrinking_family(U, s)
+@cache
+def belt_state(step, full_turns):
+    """The belt with `full_turns` full twists at s = 0 (1: the 2π belt, 2: the 4π belt), at this step."""
+    return belts.belt(TIMES[step], full_turns, SAMPLES)
 
 
-def belt_shapes(base, q):
-    frames = quaternion.to_matrix(q) @ BELT_AXES
-    points = base + np.outer(U, [0.0, 0.0, HEIGHT]) + [0.0, 0.0, 0.25]
+def balls(full_turns):
+    """World centres of this belt's (north, south) balls."""
+    o = ORIGINS[full_turns]
+    return tuple(o + c for c in BALL_AT)
+
+
+def frame_path(b, full_turns):
+    """The belt's frame path in its two balls: [(world points (m, 3), sign of q0)] pieces.
+
+    Where the belt is straight and untwisted (the neck at the right plate) its frame stands still, so
+    repeated points are dropped: a path is drawn where it moves.
+    """
+    north, south = balls(full_turns)
+    out = []
+    for x, s in signed_pieces(b.q):
+        keep = np.concatenate([[True], np.linalg.norm(np.diff(x, axis=0), axis=1) > 1e-9])
+        out.append(((north if s >= 0 else south) + BALL_RADIUS * x[keep], s))
+    return out
+
+
+def _split_at_corners(pts, max_turn=np.pi / 3):
+    """Cut a polyline where consecutive segments turn by more than `max_turn` (the frame path has a
+    corner where the belt's curvature and twist rate jump, at the start of the loop); the pieces
+    share the corner point."""
+    seg = np.diff(pts, axis=0)
+    seg /= np.linalg.norm(seg, axis=1, keepdims=True)
+    cuts = np.flatnonzero(np.sum(seg[1:] * seg[:-1], axis=1) < np.cos(max_turn)) + 1
+    bounds = np.concatenate([[0], cuts, [len(pts) - 1]])
+    return [pts[a : b + 1] for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
+
+
+def belt_shapes(b, full_turns):
+    """The ribbon (width along the frames' N column, faces two-toned) and the two fixed plates."""
+    o = ORIGINS[full_turns]
     return [
-        ribbon(points, frames, axis=1, width=0.55, thickness=0.02, material="T", two_tone="B"),
-        disc(base + [0, 0, 0.22], normal=(0, 0, 1), radius=0.45, thickness=0.05, material="ghost"),
-        disc(base + [0, 0, 0.28 + HEIGHT], normal=(0, 0, 1), radius=0.45, thickness=0.05, material="ghost"),
+        ribbon(o + b.points, b.frames, axis=1, width=WIDTH, thickness=THICKNESS, material="T", two_tone="B",
+               name="belt"),
+        plate(o, across=(0, 1, 0), up=(0, 0, 1), material="curve", name="plate", **PLATE),
+        plate(o + [belts.SPAN, 0, 0], across=(0, 1, 0), up=(0, 0, 1), material="curve", name="plate", **PLATE),
     ]
 
 
-@figure("part1/belt_trick", title="The belt trick: a 2π twist stays, a 4π twist undoes", steps=STEPS)
+def ball_shapes(b, full_turns):
+    north, south = balls(full_turns)
+    out = [ball_outline(north, BALL_RADIUS, equator="north", tube_radius=0.008),
+           ball_outline(south, BALL_RADIUS, equator="south", tube_radius=0.008),
+           marker(north, radius=0.04, material="marker"), marker(south, radius=0.04, material="marker")]
+    for pts, sign in frame_path(b, full_turns):
+        for piece in _split_at_corners(pts):
+            out.append(curve_tube(piece, radius=PATH_RADIUS, material=hemisphere(sign), name="frame path"))
+    end = north if b.q[-1, 0] > 0 else south
+    out.append(marker(end, radius=0.09, material=hemisphere(b.q[-1, 0]), name="path end"))
+    return out
+
+
+@cache
+def writhe(step):
+    """Writhe of the belts' centre line (the same for both) closed by the fixed return path under
+    the plates (``belts.closure``): twist + writhe is the linking number of the closed ribbon."""
+    return belts.writhe(np.concatenate([belt_state(step, 2).points[::2], belts.closure()]))
+
+
+@cache
+def camera():
+    """One view for every step: fitted to all steps' belts, the balls and the labels."""
+    pts = [sphere_points(c, BALL_RADIUS) for k in ORIGINS for c in balls(k)]
+    for k, o in ORIGINS.items():
+        for step in range(STEPS):
+            pts.append(o + belt_state(step, k).points[::4])
+        north, south = balls(k)
+        top = o + [belts.SPAN / 2, 0, TITLE_Z]
+        pts.append(np.array([top - [1.9, 0, 0], top + [1.9, 0, 0], north + [BALL_RADIUS + 0.75, 0, 0],
+                             south + [BALL_RADIUS + 0.8, 0, 0]]))
+    return steady_camera(Camera.looking_at(target=(0, 0, -1.5), azimuth=-86, elevation=26, fov=30),
+                         np.concatenate(pts))
+
+
+def _number(x):
+    """A signed number for a label: two decimals, a true minus sign, 0 for |x| < 0.005."""
+    return "0" if abs(x) < 5e-3 else f"{x:.2f}".replace("-", "−")
+
+
+@figure("part1/belt_trick", title="The belt trick: a 4π twist undoes, a 2π twist stays", steps=STEPS)
 def belt_trick(step):
-    q2, q4 = belt_paths(step)
-    s = step / (STEPS - 1)
-    top = HEIGHT + 0.62
-    return Stage(
-        objects=[belt_shapes(LEFT, q2), belt_shapes(RIGHT, q4)],
-        labels=[
-            Label("2π: from 1 to −1", at=LEFT + [0, 0, top]),
-            Label("4π: a loop on S³", at=RIGHT + [0, 0, top]),
-        ],
-        camera=Camera.looking_at(target=(0, 0, 1.45), azimuth=-90, elevation=12),
-        caption=f"s = {s:.1f}: plates fixed, the 4π loop shrinks to the flat belt; the 2π path cannot",
-    )
+    objects, labels = [], []
+    wr = writhe(step)
+    for k, name in ((1, "2π"), (2, "4π")):
+        b = belt_state(step, k)
+        objects += belt_shapes(b, k) + ball_shapes(b, k)
+        o = ORIGINS[k]
+        north, south = balls(k)
+        total = int(round(b.turns + wr))
+        top = o + [belts.SPAN / 2, 0, TITLE_Z]
+        labels += [
+            Label(f"{name} belt", at=top, size=0.95),
+            Label(f"twist {_number(b.turns)} + writhe {_number(wr)} = {total}".replace("-", "−"), at=top - [0, 0, 0.45],
+                  size=0.75),
+            Label(r"$q=1$", at=north + [BALL_RADIUS + 0.45, 0, 0], colour=TEXT["north"], size=0.75),
+            Label(r"$q=-1$", at=south + [BALL_RADIUS + 0.5, 0, 0], colour=TEXT["south"], size=0.75),
+        ]
+    return Stage(objects=objects, labels=labels, camera=camera(), caption=CAPTIONS[step])

@@ -75,18 +75,118 @@ def test_euler_axis_frames_fix_the_axis_and_turn_by_theta(step):
     assert has_arrow(stage, -1.3 * m.AXIS, 1.55 * m.AXIS, "axis")
 
 
+def _named(stage, name):
+    return [sh for sh in stage.objects if sh.name == name]
+
+
 @pytest.mark.parametrize("step", range(6))
-def test_belt_trick_end_frames_are_fixed_plates(step):
+def test_belt_trick_plates_fixed_and_paths_closed_or_ending_at_minus_one(step):
     m = module("part1/belt_trick")
-    q2, q4 = m.belt_paths(step)
-    for q in (q2, q4):
-        np.testing.assert_allclose(quaternion.to_matrix(q[0]), np.eye(3), atol=1e-12)
-        np.testing.assert_allclose(quaternion.to_matrix(q[-1]), np.eye(3), atol=1e-12)
-    np.testing.assert_allclose(q4[-1], [1, 0, 0, 0], atol=1e-12)  # the 4π path is a closed loop
-    np.testing.assert_allclose(q2[-1], [-1, 0, 0, 0], atol=1e-12)  # the 2π path ends at −1
-    # The loop shrinks: its farthest point from 1 on S³ (at mid-belt) is 2 sin ψ, ψ = (π/2)(1 − s) -> 0.
-    reach = np.max(np.linalg.norm(q4 - [1, 0, 0, 0], axis=1))
-    assert np.isclose(reach, 2 * np.sin(np.pi / 2 * (1 - step / 5)), atol=1e-4)
+    for k, end in ((2, [1.0, 0, 0, 0]), (1, [-1.0, 0, 0, 0])):
+        b = m.belt_state(step, k)
+        np.testing.assert_allclose(b.q[0], [1, 0, 0, 0], atol=1e-12)
+        np.testing.assert_allclose(b.q[-1], end, atol=1e-8)  # the 4π path is a loop, the 2π one ends at -1
+        np.testing.assert_allclose(np.linalg.norm(b.q, axis=1), 1.0, atol=1e-12)
+        for i in (0, -1):  # both ends of the ribbon: the plates' frame
+            np.testing.assert_allclose(b.frames[i], np.eye(3), atol=1e-8)
+    # The plates (position and orientation) and both ends of each drawn ribbon are the same at every step.
+    first, this = REG.figures["part1/belt_trick"].stage(0), REG.figures["part1/belt_trick"].stage(step)
+    for a, b in zip(_named(first, "plate"), _named(this, "plate"), strict=True):
+        np.testing.assert_array_equal(a.mesh.vertices, b.mesh.vertices)
+    for k in (1, 2):
+        b0, b1 = m.belt_state(0, k), m.belt_state(step, k)
+        for i in (0, -1):
+            np.testing.assert_allclose(b1.points[i], b0.points[i], atol=1e-9)
+            np.testing.assert_allclose(b1.frames[i], b0.frames[i], atol=1e-8)
+
+
+@pytest.mark.parametrize("step", range(6))
+def test_belt_trick_drawn_ribbon_width_is_perpendicular_to_its_tangent(step):
+    """W from the drawn mesh (its edge points are centre ± width/2 W), T from the drawn centreline."""
+    from pipeline.algebra.curves import finite_difference_derivatives
+
+    m = module("part1/belt_trick")
+    stage = REG.figures["part1/belt_trick"].stage(step)
+    ribbons = _named(stage, "belt")
+    assert len(ribbons) == 2
+    for k, shape in zip((1, 2), ribbons, strict=True):
+        b = m.belt_state(step, k)
+        centre = m.ORIGINS[k] + b.points
+        v = np.asarray(shape.mesh.vertices)
+        # every sample's cross-section: the mesh vertices nearest the sample, split by side
+        d1 = finite_difference_derivatives(centre, b.u * m.belts.LENGTH)[0]
+        t = d1 / np.linalg.norm(d1, axis=1)[:, None]
+        nearest = np.linalg.norm(v[None, ::7] - centre[::40, None], axis=2).min(axis=1)
+        assert nearest.max() < 0.6 * m.WIDTH  # the mesh follows this centreline
+        h = m.belts.LENGTH / (len(centre) - 1)
+        for i in range(0, len(centre), 10):
+            rel = v - centre[i]
+            near = (np.abs(rel @ t[i]) < h / 3) & (np.linalg.norm(rel, axis=1) < m.WIDTH)
+            section = rel[near]  # the cross-section through sample i
+            assert len(section) >= 4
+            w = np.linalg.svd(section - section.mean(axis=0))[2][0]  # its long direction: the width
+            assert abs(w @ t[i]) < 1e-3
+
+
+@pytest.mark.parametrize("step", range(6))
+def test_belt_trick_ball_paths_are_the_drawn_frames(step):
+    """The path drawn in each pair of balls is the drawn belt's q: its point for the frame at u is
+    sin(θ/2) n̂ = (q1, q2, q3) in the ball of q0's sign, scaled and placed; the end marker is q(1)."""
+    from pipeline.algebra import projections
+
+    m = module("part1/belt_trick")
+    stage = REG.figures["part1/belt_trick"].stage(step)
+    tubes = _named(stage, "frame path")
+    verts = np.concatenate([np.asarray(t.mesh.vertices) for t in tubes])
+    paths = []
+    for k in (1, 2):
+        b = m.belt_state(step, k)
+        x, sign = projections.ball(b.q)
+        north, south = m.balls(k)
+        paths.append(np.where(sign[:, None] >= 0, north, south) + m.BALL_RADIUS * x)
+        ends = [sh for sh in _named(stage, "path end")
+                if np.linalg.norm(sh.mesh.vertices.mean(0) - (north if b.q[-1, 0] > 0 else south)) < 1e-9]
+        assert len(ends) == 1  # a bead on q(1): the ball centre of its sign
+    world = np.concatenate(paths)
+    r = m.PATH_RADIUS
+    # every frame of the belt lies inside the drawn tube, and every tube vertex is within the tube
+    # radius of one of the belt's frames: the drawn path is the belt's q, and nothing else
+    from scipy.spatial import cKDTree
+
+    inside = cKDTree(verts).query(world)[0]
+    assert inside.max() <= r + 1e-6
+    around = cKDTree(world).query(verts)[0]
+    assert around.max() < r + 3e-3
+    # the 2π path ends at the centre of its southern ball (q = -1); the 4π loop at q = 1
+    b1, b2 = m.belt_state(step, 1), m.belt_state(step, 2)
+    assert b1.q[-1, 0] < -0.999999 and b2.q[-1, 0] > 0.999999
+
+
+@pytest.mark.parametrize("step", range(6))
+def test_belt_trick_ribbon_keeps_clear_of_itself(step):
+    """Non-neighbouring parts of the drawn ribbon (surface points across its width and thickness)
+    stay further apart than its thickness, at every step."""
+    from scipy.spatial import cKDTree
+
+    m = module("part1/belt_trick")
+    for k in (1, 2):
+        b = m.belt_state(step, k)
+        N, B = b.frames[:, :, 1], b.frames[:, :, 2]
+        surf = np.concatenate([b.points + a * N + c * B for a in np.linspace(-m.WIDTH / 2, m.WIDTH / 2, 5)
+                               for c in (-m.THICKNESS / 2, m.THICKNESS / 2)])
+        idx = np.tile(np.arange(len(b.points)), 10)
+        h = m.belts.LENGTH / (len(b.points) - 1)
+        pairs = cKDTree(surf).query_pairs(2 * m.WIDTH, output_type="ndarray")
+        far = np.abs(idx[pairs[:, 0]] - idx[pairs[:, 1]]) * h > 3 * m.WIDTH
+        gap = np.min(np.linalg.norm(surf[pairs[far, 0]] - surf[pairs[far, 1]], axis=1), initial=np.inf)
+        assert gap > m.THICKNESS
+
+
+def test_belt_trick_camera_is_one_fixed_view():
+    spec = REG.figures["part1/belt_trick"]
+    for aspect in (16 / 9, 4 / 3):
+        cams = {spec.stage(k).placed_camera(aspect) for k in range(spec.steps)}
+        assert len(cams) == 1
 
 
 def test_half_angle_points_give_one_frame():
