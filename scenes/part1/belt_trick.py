@@ -14,7 +14,7 @@ import numpy as np
 
 from pipeline.algebra import belt as belts
 from pipeline.scene import Camera, Label, Stage, curve_tube, figure, marker, plate, ribbon
-from scenes.part2._ball import TEXT, ball_outline, hemisphere, signed_pieces, sphere_points, steady_camera
+from scenes.part2._ball import ball_outline, hemisphere, signed_pieces, sphere_points, steady_camera
 
 STEPS = 6
 TIMES = np.linspace(0.0, 1.0, STEPS)
@@ -141,7 +141,7 @@ def belt_trick(step):
             Label(f"{name} belt", at=top, size=0.95),
             Label(f"twist {_number(b.turns)} + writhe {_number(wr)} = {total}".replace("-", "−"), at=top - [0, 0, 0.45],
                   size=0.75),
-            Label(r"$q=1$", at=north + [BALL_RADIUS + 0.45, 0, 0], colour=TEXT["north"], size=0.75),
-            Label(r"$q=-1$", at=south + [BALL_RADIUS + 0.5, 0, 0], colour=TEXT["south"], size=0.75),
+            Label(r"$q=1$", at=north + [BALL_RADIUS + 0.45, 0, 0], colour="north", size=0.75),
+            Label(r"$q=-1$", at=south + [BALL_RADIUS + 0.5, 0, 0], colour="south", size=0.75),
         ]
     return Stage(objects=objects, labels=labels, camera=camera(), caption=CAPTIONS[step])
