@@ -210,10 +210,14 @@ class Builder:
     def build(self, specs: list[FigureSpec]) -> BuildReport:
         t0 = time.perf_counter()
         report = BuildReport(self.preset.key, self.variant)
+        # Every source key is taken now, right after the scene modules were imported: a source edited
+        # while the build runs must not be recorded as the source of an image rendered from the old code.
+        skeys = {spec.id: self.source_key(spec) for spec in specs}
+        fkeys = {spec.id: self.frame_source_key(spec) for spec in specs if spec.animated}
         for spec in specs:
-            skey = self.source_key(spec)
+            skey = skeys[spec.id]
             if spec.animated:
-                self._animation(spec, report)
+                self._animation(spec, report, fkeys[spec.id])
             for step in range(spec.steps if self.preset.stills else 0):
                 outcome = self._one(spec, step, skey)
                 report.outcomes.append(outcome)
@@ -240,9 +244,9 @@ class Builder:
     def frame_source_key(self, spec: FigureSpec) -> str:
         return combine("frame-source", self.source_key(spec), spec.frames, animation_seed(spec.id))
 
-    def _animation(self, spec: FigureSpec, report: BuildReport) -> None:
+    def _animation(self, spec: FigureSpec, report: BuildReport, skey: str | None = None) -> None:
         """Render the stale frames of `spec`, then (re-)encode its video when every frame is there."""
-        skey = self.frame_source_key(spec)
+        skey = self.frame_source_key(spec) if skey is None else skey
         failed = False
         for frame in self.frames_of(spec):
             if failed:

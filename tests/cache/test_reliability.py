@@ -11,6 +11,7 @@ import subprocess
 import sys
 import textwrap
 import time
+from pathlib import Path
 
 import pytest
 
@@ -269,3 +270,24 @@ def test_written_files_follow_the_umask(tmp_path):
 def test_list_survives_an_ascii_stdout():
     r = run_cli("list", env={"PYTHONIOENCODING": "ascii"})
     assert r.returncode == 0 and "part1/euler_axis" in r.stdout
+
+
+def test_a_source_edited_during_the_build_is_not_recorded_as_fresh(tmp_path, monkeypatch):
+    """Source keys are taken when the build starts: an edit that lands while it renders (from code already
+    imported) must leave the image stale for the next build."""
+    out = tmp_path / "figures"
+    first, second = spec(tmp_path, "first", small_stage), spec(tmp_path, "second", small_stage)
+    b = Builder(TINY, root=out)
+    real = b._render
+
+    def render_then_edit(s, step, stage):
+        timings = real(s, step, stage)
+        if s.id == first.id:
+            Path(second.source_file).write_text("# scene second, edited while the build ran\n")
+        return timings
+
+    monkeypatch.setattr(b, "_render", render_then_edit)
+    b.build([first, second])
+    cache.clear_memo()
+    again = Builder(TINY, root=out)
+    assert not again.manifest.fresh(cache.Manifest.image_id(second.id, 0), again.source_key(second), "source_key")
