@@ -18,7 +18,7 @@ summary() {
   printf ' total %ss\n' "$SECONDS"
 }
 trap summary EXIT
-phase setup bash pipeline/build/bootstrap.sh || exit 1
+phase setup bash scripts/bootstrap.sh || exit 1
 phase unit "$PY" -m pytest -q tests || exit 1
 phase renders "$PY" -m pipeline build --quality ci --no-progress || exit 1
 phase diffs "$PY" -m pipeline diff --no-progress || exit 1

@@ -55,7 +55,7 @@ from functools import lru_cache
 import numpy as np
 
 from pipeline.algebra import quaternion
-from pipeline.algebra.frames import integrate_rates
+from pipeline.algebra.integrators import integrate_rates
 
 __all__ = [
     "LENGTH",
