@@ -502,7 +502,7 @@ def _image_height(preset: str) -> int:
     if not preset:
         return 1080
     try:
-        from pipeline.render import get_preset
+        from pipeline.presets import get_preset
 
         return int(get_preset(preset).height)
     except (ValueError, KeyError, ImportError):

@@ -14,8 +14,8 @@ from scipy.spatial import cKDTree
 
 from pipeline.algebra import belt, quaternion
 from pipeline.algebra.curves import finite_difference_derivatives, torus_knot
-from pipeline.algebra.integrators import angular_velocity
 from pipeline.algebra.hopf import linking_number
+from pipeline.algebra.integrators import angular_velocity
 
 TIMES = np.round(np.linspace(0.0, 1.0, 11), 12)
 RIGHT_PLATE = np.array([belt.SPAN, 0.0, 0.0])

@@ -415,8 +415,9 @@ def test_two_column_figures_are_large_top_aligned_and_enlarge(page):
     assert len(info) >= 8
     areas = sorted(a for _, a, _, _ in info)
     # was 609x342, 22.6% of the slide, on every one; now the figure takes what the text leaves
-    # (a slide whose equation needs a wide column keeps that size)
-    assert areas[0] >= 0.225 and areas[len(areas) // 2] >= 0.29, areas
+    # (a slide whose equation needs a wide column keeps that size).  Median measured 0.30 on the
+    # deck of the first version, 0.26 after Part I gained three text-heavier figure slides.
+    assert areas[0] >= 0.225 and areas[len(areas) // 2] >= 0.25, areas
     assert all(abs(dy) <= 2 for _, _, dy, _ in info), "figures sit at the top, level with the text"
 
     k = fig_slide(page, "part1/frames_2d")
@@ -471,7 +472,8 @@ def test_video_plays_pauses_and_scrubs(page):
 # -- defect 6: the title slide ----------------------------------------------------------------
 
 def test_title_slide_hides_the_figure_title_and_reads_in_every_colour(page, deck):
-    from pipeline.render import get_preset, layout_overlay
+    from pipeline.presets import get_preset
+    from pipeline.render import layout_overlay
 
     go(page, 0)
     window = page.eval("""(() => { const h = deck.slides[0].querySelector('.hero'), im = h.querySelector('img');

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from pipeline import files
 from pipeline.deck import DeckError, build_deck
 from pipeline.deck.build import SLIDES, prepare
 
@@ -32,13 +33,13 @@ def write(folder: Path, text: str, name: str = "part1.md") -> Path:
 
 def out_with_old_deck(tmp_path: Path) -> Path:
     out = tmp_path / "deck"
-    out.mkdir()
+    files.mark_owned(out, "slide deck")  # a deck the pipeline wrote earlier
     (out / "index.html").write_text("the previous deck")
     return out
 
 
 def assert_untouched(out: Path) -> None:
-    assert sorted(p.name for p in out.iterdir()) == ["index.html"]
+    assert sorted(p.name for p in out.iterdir() if p.name != files.OWNER_MARKER) == ["index.html"]
     assert (out / "index.html").read_text() == "the previous deck"
     leftovers = [p.name for p in out.parent.iterdir() if p.name.startswith(".deck.")]
     assert leftovers == [], f"temporary folders left behind: {leftovers}"

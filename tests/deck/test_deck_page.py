@@ -200,7 +200,8 @@ def test_hero_crop_hides_the_figure_title_and_caption(preset):
     """The overlay's own layout (pipeline.render.layout_overlay) is the oracle: the title box
     (with its "(3/3)") lies above the window, the caption below it."""
     from pipeline.deck.page import hero_crop
-    from pipeline.render import get_preset, layout_overlay
+    from pipeline.presets import get_preset
+    from pipeline.render import layout_overlay
 
     p = get_preset(preset)
     top, bottom = hero_crop(p.height)

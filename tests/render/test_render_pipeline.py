@@ -9,6 +9,7 @@ from render_helpers import sphere, tube_scene
 
 from pipeline.geometry.shape import Shape
 from pipeline.palette import Material
+from pipeline.presets import PRESETS, get_preset
 from pipeline.stage import Camera, Label, Stage
 
 TINY = dict(width=96, height=54)
@@ -80,7 +81,7 @@ def test_marker_centroid_matches_camera_project(pr, centre, cam, size):
     """Pins Camera.project (used for labels) to Mitsuba's perspective sensor: measured < 0.1 px."""
     marker = sphere(centre, 0.035, material="marker", subdivisions=3)
     stage = Stage(objects=[marker], camera=cam, floor=False)
-    preset = pr.get_preset("ci").override(width=size[0], height=size[1], spp=16)
+    preset = get_preset("ci").override(width=size[0], height=size[1], spp=16)
     (u, v), placed = _marker_centroid(pr, stage, preset)
     pu, pv, depth = placed.project([centre], preset.width, preset.height)[0]
     assert depth > 0
@@ -94,7 +95,7 @@ def test_marker_centroid_matches_camera_project(pr, centre, cam, size):
 @pytest.fixture(scope="module")
 def tube_renders(pr):
     stage = tube_scene()
-    preset = pr.get_preset("ci")
+    preset = get_preset("ci")
     a = pr.render_stage(stage, preset, seed=0)
     b = pr.render_stage(stage, preset, seed=0)
     c = pr.render_stage(stage, preset, seed=1)
@@ -118,7 +119,7 @@ def test_different_seed_different_noise(tube_renders):
 
 def test_result_layers_and_timings(tube_renders, pr):
     _, a, _, _ = tube_renders
-    p = pr.get_preset("ci")
+    p = get_preset("ci")
     assert a.color.shape == (p.height, p.width, 3) and a.color.dtype == np.float32
     assert a.raw_color.shape == a.albedo.shape == a.normal.shape == (p.height, p.width, 3)
     assert a.depth.shape == (p.height, p.width, 1)
@@ -135,8 +136,8 @@ def test_result_layers_and_timings(tube_renders, pr):
 
 def test_denoised_closer_to_reference_than_raw(pr):
     stage = tube_scene()
-    ref = pr.render_stage(stage, pr.get_preset("ci").override(spp=256), seed=7).color
-    res = pr.render_stage(stage, pr.get_preset("ci").override(spp=4), seed=3)
+    ref = pr.render_stage(stage, get_preset("ci").override(spp=256), seed=7).color
+    res = pr.render_stage(stage, get_preset("ci").override(spp=4), seed=3)
     mse_raw = float(np.mean((res.raw_color - ref) ** 2))
     mse_den = float(np.mean((res.color - ref) ** 2))
     assert mse_den < 0.6 * mse_raw, (mse_den, mse_raw)
@@ -233,9 +234,9 @@ def test_every_material_kind_loads(pr):
 
 
 def test_presets(pr):
-    ci = pr.get_preset("ci")
+    ci = get_preset("ci")
     assert (ci.width, ci.height) == (320, 180)
-    assert (pr.PRESETS["final"].width, pr.PRESETS["final"].height) == (1920, 1080)
+    assert (PRESETS["final"].width, PRESETS["final"].height) == (1920, 1080)
     o = ci.override(spp=64)
     assert o.key == "ci+spp=64" and o.spp == 64 and o.name == "ci" and o != ci
     assert ci.override(spp=ci.spp) is ci
@@ -243,7 +244,7 @@ def test_presets(pr):
     with pytest.raises(ValueError, match="power of four"):
         ci.override(spp=32)
     with pytest.raises(ValueError, match="known presets: ci"):
-        pr.get_preset("fast")
+        get_preset("fast")
 
 
 # --------------------------------------------------------------------------- labels
