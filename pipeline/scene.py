@@ -11,27 +11,32 @@ from pipeline import palette
 from pipeline.algebra import complex2d, frames, quaternion
 from pipeline.figures import figure
 from pipeline.geometry import (
+    STUB,
     Shape,
     angle_arc,
     arc_midpoint,
+    arc_points,
     arrow,
     curve_tube,
     disc,
     frame_tube,
     great_circle,
     grid_surface,
+    growing_segment,
     marker,
     plate,
     ribbon,
     shell,
     sphere,
     sphere_curve,
+    steady_arc,
     triad,
 )
-from pipeline.stage import Camera, Label, Stage
+from pipeline.stage import Camera, Label, Stage, steady_studio_bounds
 
 __all__ = [
-    "Camera", "Label", "Shape", "Stage", "angle_arc", "arc_midpoint", "arrow", "complex2d", "curve_tube",
-    "disc", "figure", "frame_tube", "frames", "great_circle", "grid_surface", "marker", "palette", "plate",
-    "quaternion", "ribbon", "shell", "sphere", "sphere_curve", "triad",
+    "STUB", "Camera", "Label", "Shape", "Stage", "angle_arc", "arc_midpoint", "arc_points", "arrow", "complex2d",
+    "curve_tube", "disc", "figure", "frame_tube", "frames", "great_circle", "grid_surface", "growing_segment",
+    "marker", "palette", "plate", "quaternion", "ribbon", "shell", "sphere", "sphere_curve", "steady_arc",
+    "steady_studio_bounds", "triad",
 ]

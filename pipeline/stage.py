@@ -176,6 +176,9 @@ class Stage:
     moving_camera: this step's view is meant to differ from the figure's other steps
              (a camera flight); ``pipeline.lint``'s steady-camera rule then leaves the
              step out.  Changes no pixel and no cache key.
+    studio_bounds: the (lo, hi) box the renderer places the key light and the floor from
+             (docs/design.md §5); None: the objects' bounds.  An animation gives every frame
+             one box (`steady_studio_bounds`) so the studio does not follow the moving subject.
     """
 
     objects: list = field(default_factory=list)
@@ -184,6 +187,7 @@ class Stage:
     caption: str = ""
     floor: bool = True
     moving_camera: bool = False
+    studio_bounds: tuple | None = None
 
     def __post_init__(self):
         shapes = flatten(self.objects)
@@ -197,6 +201,12 @@ class Stage:
         object.__setattr__(self, "labels", labels)
         if not isinstance(self.camera, Camera):
             raise TypeError(f"stage camera must be a Camera, got {type(self.camera).__name__}")
+        if self.studio_bounds is not None:
+            box = np.asarray(self.studio_bounds, dtype=np.float64)
+            if box.shape != (2, 3) or not np.all(np.isfinite(box)) or np.any(box[0] > box[1]):
+                raise ValueError("studio_bounds must be a finite (lo, hi) pair of 3-vectors with lo <= hi, "
+                                 f"got shape {box.shape}")
+            object.__setattr__(self, "studio_bounds", (box[0].copy(), box[1].copy()))
 
     @property
     def shapes(self) -> list[Shape]:
@@ -207,6 +217,10 @@ class Stage:
         lo = np.min([s.mesh.bounds[0] for s in self.objects], axis=0)
         hi = np.max([s.mesh.bounds[1] for s in self.objects], axis=0)
         return lo, hi
+
+    def studio_box(self) -> tuple[np.ndarray, np.ndarray]:
+        """The (lo, hi) box the studio is placed from: `studio_bounds`, else `bounds()`."""
+        return self.studio_bounds if self.studio_bounds is not None else self.bounds()
 
     def fit_points(self, limit: int = 20000) -> np.ndarray:
         """(n, 3) points the camera must keep in view: vertices (subsampled) and label anchors."""
@@ -219,3 +233,42 @@ class Stage:
     def placed_camera(self, aspect: float) -> Camera:
         pts = self.fit_points() if self.camera.frame is None else np.asarray(self.camera.frame)
         return self.camera.fitted(pts, aspect)
+
+
+def steady_studio_bounds(stage_at, samples: int = 9, margin: float = 0.08) -> tuple[np.ndarray, np.ndarray]:
+    """One studio box for every frame of an animation: the box holding the objects of `stage_at(t)` at
+    `samples` values of t in [0, 1], grown by `margin` of its diagonal on every side.
+
+    Pass it as ``Stage(..., studio_bounds=box)`` in every frame, so the key light and the floor
+    (placed from the box, docs/design.md §5) stay put while the subject moves: no flicker over the
+    still regions, and the same values in every frame's kernels.
+
+    Parameters
+    ----------
+    stage_at : callable
+        t -> Stage, the animation's frame at parameter t.
+    samples : int
+        How many values of t (evenly spread, both ends included) to take the box over; at least 2.
+    margin : float
+        Growth on every side, as a fraction of the box's diagonal; >= 0.
+
+    Returns
+    -------
+    (lo, hi) : tuple of (3,) arrays
+
+    Examples
+    --------
+    >>> from pipeline.geometry import sphere
+    >>> box = steady_studio_bounds(lambda t: Stage([sphere((t, 0, 0), 0.5)]), samples=3, margin=0.0)
+    >>> [float(x) for x in box[1]]
+    [1.5, 0.5, 0.5]
+    """
+    if int(samples) < 2:
+        raise ValueError(f"samples must be at least 2, got {samples}")
+    if not (np.isfinite(margin) and margin >= 0):
+        raise ValueError(f"margin must be finite and >= 0, got {margin}")
+    boxes = [stage_at(float(t)).bounds() for t in np.linspace(0.0, 1.0, int(samples))]
+    lo = np.min([b[0] for b in boxes], axis=0)
+    hi = np.max([b[1] for b in boxes], axis=0)
+    pad = margin * float(np.linalg.norm(hi - lo))
+    return lo - pad, hi + pad

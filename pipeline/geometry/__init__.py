@@ -9,13 +9,16 @@ per-vertex linear-RGB ``Shape.colours``.
 
 from pipeline.geometry.export import export
 from pipeline.geometry.glyphs import angle_arc, arc_midpoint, arrow, marker, revolve, triad
+from pipeline.geometry.motion import STUB, arc_points, growing_segment, steady_arc
 from pipeline.geometry.shape import Shape, flatten
 from pipeline.geometry.surfaces import disc, great_circle, grid_surface, plate, shell, sphere, sphere_curve, torus
 from pipeline.geometry.tubes import curve_tube, frame_tube, ribbon
 
 __all__ = [
+    "STUB",
     "Shape",
     "angle_arc",
+    "arc_points",
     "arc_midpoint",
     "arrow",
     "curve_tube",
@@ -25,6 +28,7 @@ __all__ = [
     "frame_tube",
     "great_circle",
     "grid_surface",
+    "growing_segment",
     "marker",
     "plate",
     "revolve",
@@ -32,6 +36,7 @@ __all__ = [
     "shell",
     "sphere",
     "sphere_curve",
+    "steady_arc",
     "torus",
     "triad",
 ]

@@ -140,7 +140,7 @@ def shape_to_mesh(shape: Shape, name: str):
 
 
 def _bounds_sphere(stage: Stage) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
-    lo, hi = (np.asarray(b, dtype=np.float64) for b in stage.bounds())
+    lo, hi = (np.asarray(b, dtype=np.float64) for b in stage.studio_box())
     if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
         raise ValueError("stage bounds are not finite (a mesh has NaN/inf vertices)")
     c = (lo + hi) / 2

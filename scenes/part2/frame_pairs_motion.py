@@ -19,14 +19,15 @@ from pipeline.scene import (
     disc,
     figure,
     great_circle,
+    growing_segment,
     marker,
     palette,
     quaternion,
+    steady_studio_bounds,
     triad,
 )
 
 from ._ball import ball_outline, ball_points, hemisphere, hemisphere_colours, sphere_points, steady_camera, unit
-from ._motion import bounds_anchors, growing_segment
 from .frame_pairs import BALL_C, QA, QB, R, great_circle_points, plane_normal
 
 # The arc's plane, faint: the moving point stays in it (the still dropped its plane; the motion needs it).
@@ -62,16 +63,16 @@ STILLS = (0.7,)  # the still: past halfway (at 0.4-0.5 the B axis points at the 
 
 
 @functools.cache
-def _anchors():
-    """Bounds anchors for every frame (see _motion.bounds_anchors): the studio light stays put."""
-    return bounds_anchors(_stage)
+def _studio():
+    """One studio box for every frame (pipeline.stage.steady_studio_bounds): the light and floor stay put."""
+    return steady_studio_bounds(_stage)
 
 
 @figure("part2/frame_pairs_motion", title="slerp(q_a, q_b, t): the frame turns, its point runs along the arc",
         steps=1, frames=FRAMES, fps=30)
 def frame_pairs_motion(step=None, *, t=None):
     stage = _stage(STILLS[step] if t is None else t)
-    return replace(stage, objects=[*stage.objects, *_anchors()])
+    return replace(stage, studio_bounds=_studio())
 
 
 def _stage(t):

@@ -13,10 +13,21 @@ from dataclasses import replace
 
 import numpy as np
 
-from pipeline.scene import Label, Stage, arrow, curve_tube, figure, marker, quaternion, triad
+from pipeline.scene import (
+    Label,
+    Stage,
+    arrow,
+    curve_tube,
+    figure,
+    growing_segment,
+    marker,
+    quaternion,
+    steady_arc,
+    steady_studio_bounds,
+    triad,
+)
 
 from ._ball import ball_outline, dashed, hemisphere, unit
-from ._motion import bounds_anchors, growing_segment, steady_arc
 from .rotation_line import AXIS, CAMERA, NORTH_C, PITCH, SOUTH_C, TRIAD_AT, TRIAD_LEN, centre
 
 FRAMES = 120
@@ -54,16 +65,16 @@ STILLS = (0.25, 0.75)  # the stills: θ = π (the first crossing) and 3π
 
 
 @functools.cache
-def _anchors():
-    """Bounds anchors for every frame (see _motion.bounds_anchors): the studio light stays put."""
-    return bounds_anchors(_stage)
+def _studio():
+    """One studio box for every frame (pipeline.stage.steady_studio_bounds): the light and floor stay put."""
+    return steady_studio_bounds(_stage)
 
 
 @figure("part2/rotation_line_motion", title="θ from 0 to 4π: the frame turns, its point crosses both balls",
         steps=2, frames=FRAMES, fps=30)
 def rotation_line_motion(step=None, *, t=None):
     stage = _stage(STILLS[step] if t is None else t)
-    return replace(stage, objects=[*stage.objects, *_anchors()])
+    return replace(stage, studio_bounds=_studio())
 
 
 def _stage(t):

@@ -11,8 +11,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from pipeline.scene import Camera, Label, Stage, arrow, curve_tube, figure
-from scenes.part2._motion import bounds_anchors
+from pipeline.scene import Camera, Label, Stage, arrow, curve_tube, figure, steady_arc, steady_studio_bounds
 
 from ._common import IMAGE, MIDWAY, MIRROR_M, MIRROR_N
 from .two_reflections import (
@@ -40,8 +39,7 @@ def alpha_of(t: float) -> float:
 
 
 def arc(axis, angle, *, radius, start, tube_radius):
-    """A fixed-vertex-count angle arc about `axis` (see scenes/part2/_motion.steady_arc)."""
-    from scenes.part2._motion import steady_arc
+    """A fixed-vertex-count angle arc about `axis` (pipeline.geometry.motion.steady_arc)."""
 
     return steady_arc(axis, angle, radius=radius, start=start, center=(0.0, 0.0, 0.0), pitch=0.0,
                       tube_radius=tube_radius)
@@ -104,16 +102,16 @@ STILLS = (0.5,)  # the still: α = 85°
 
 
 @functools.cache
-def _anchors():
-    """Bounds anchors for every frame (see _motion.bounds_anchors): the studio light stays put."""
-    return bounds_anchors(_stage)
+def _studio():
+    """One studio box for every frame (pipeline.stage.steady_studio_bounds): the light and floor stay put."""
+    return steady_studio_bounds(_stage)
 
 
 @figure("part4/two_reflections_motion", title="Two reflections: as the mirrors open by α, x turns by 2α",
         steps=1, frames=FRAMES, fps=30)
 def two_reflections_motion(step=None, *, t=None):
     stage = _stage(STILLS[step] if t is None else t)
-    return replace(stage, objects=[*stage.objects, *_anchors()])
+    return replace(stage, studio_bounds=_studio())
 
 
 def _stage(t):

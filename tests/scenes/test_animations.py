@@ -41,9 +41,9 @@ def test_every_frame_has_one_structure_and_one_camera(fig_id):
                 np.asarray(s.mesh.faces).shape, s.colours is None) for s in st.objects]
         cam = st.placed_camera(16 / 9)
         if ref is None:
-            ref = (sig, cam, len(st.labels), st.bounds())
-        # the renderer places the key light and floor from the bounds: they must not move either
-        np.testing.assert_array_equal(np.array(st.bounds()), np.array(ref[3]), err_msg=f"{fig_id} frame {k}")
+            ref = (sig, cam, len(st.labels), st.studio_box())
+        # the renderer places the key light and floor from the studio box: it must not move either
+        np.testing.assert_array_equal(np.array(st.studio_box()), np.array(ref[3]), err_msg=f"{fig_id} frame {k}")
         assert sig == ref[0], f"{fig_id} frame {k}: scene structure differs from frame {frames[0]}"
         assert cam == ref[1], f"{fig_id} frame {k}: the camera moved"
         assert len(st.labels) == ref[2]
@@ -72,8 +72,8 @@ def test_rotation_line_point_and_frame(t):
 @pytest.mark.parametrize("t", [0.0, 0.13, 0.25, 0.4, 0.5, 0.77, 1.0])
 def test_rotation_line_trail_is_the_path_travelled(t):
     """The four trail pieces lie on the axis in their ball, and their drawn length is the distance the point
-    has travelled, ∫|d/dθ sin(θ/2)| dθ by quadrature (unstarted pieces: stubs of _motion.STUB)."""
-    from scenes.part2._motion import STUB
+    has travelled, ∫|d/dθ sin(θ/2)| dθ by quadrature (unstarted pieces: stubs of pipeline.geometry.motion.STUB)."""
+    from pipeline.geometry.motion import STUB
 
     theta = 4 * np.pi * t
     travelled = sum(quad(lambda u: abs(np.cos(u / 2)) / 2, a, min(theta, b))[0]

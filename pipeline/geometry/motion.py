@@ -1,4 +1,4 @@
-"""Helpers of the Part II animations: glyphs whose mesh keeps one structure while they move.
+"""Glyphs whose mesh keeps one structure while they move, for animations.
 
 An animation's frames must share one scene structure (same shapes, same vertex counts) so Dr.Jit
 compiles its kernels once (docs/design.md §5).  `angle_arc` picks its sample count from the angle;
@@ -9,7 +9,9 @@ count, reduced to a stub of length `STUB` (hidden under a marker) before it star
 import numpy as np
 import trimesh
 
-from pipeline.scene import Shape, arrow, curve_tube
+from pipeline.geometry.glyphs import arrow
+from pipeline.geometry.shape import Shape
+from pipeline.geometry.tubes import curve_tube
 
 STUB = 1e-3  # the drawn length of a piece that has not started yet (under the marker where it will start)
 
@@ -61,21 +63,3 @@ def growing_segment(curve, lo, hi, value, *, samples=48):
     end = min(max(float(value), u_stub), hi)
     return curve(np.linspace(lo, end, samples))
 
-
-def bounds_anchors(stage_at, samples: int = 9, margin: float = 0.08) -> list:
-    """Two specks (radius 1e-4, far below a pixel at any preset) at the corners of a box holding every
-    frame's objects: the box over `samples` values of t (`stage_at(t)` builds the Stage), grown by
-    `margin` of its diagonal.
-
-    The renderer places the key light and the floor from the stage's bounds (docs/design.md §5), so a
-    moving subject would move the light and the floor from frame to frame: a flicker over the still
-    regions, and new values in every frame's kernels.  With these anchors every frame's bounds are the
-    same box, so the studio stays put.
-    """
-    from pipeline.scene import marker
-
-    boxes = [stage_at(t).bounds() for t in np.linspace(0.0, 1.0, samples)]
-    lo, hi = np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)
-    pad = margin * np.linalg.norm(hi - lo)
-    return [marker(lo - pad, radius=1e-4, material="ghost", name="bounds_anchor"),
-            marker(hi + pad, radius=1e-4, material="ghost", name="bounds_anchor")]
