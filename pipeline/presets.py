@@ -96,12 +96,13 @@ class Preset:
 # power of four); render ~5 s on two idle cores (13 s under load), a shell figure ~2-3x that.
 # ci: 16 spp costs ~0.3 s at 320x180 and keeps the noise floor of CI image diffs low.
 # max_depth is the same everywhere so a ci image looks like its final image (glass needs >= 8).
-# anim_ci: the animations' CI check: 160x90, 8 frames of each animation (the first, the last and six
+# anim_ci: the animations' CI check: 320x180 (the ci size: at 160x90 the pixel minimums of titles, captions and labels
+# made them overflow the frame), 8 frames of each animation (the first, the last and six
 # evenly between, the same t as in the full animation), no stills (the ci preset checks those; it
 # renders no animation frames).
 PRESETS: dict[str, Preset] = {
     "ci": Preset("ci", 320, 180, spp=16, aov_spp=4, max_depth=12, max_frames=0),
-    "anim_ci": Preset("anim_ci", 160, 90, spp=16, aov_spp=4, max_depth=12, max_frames=8, stills=False),
+    "anim_ci": Preset("anim_ci", 320, 180, spp=16, aov_spp=4, max_depth=12, max_frames=8, stills=False),
     "draft": Preset("draft", 960, 540, spp=16, aov_spp=4, max_depth=12),
     "final": Preset("final", 1920, 1080, spp=16, aov_spp=4, max_depth=12),
 }

@@ -1,4 +1,4 @@
-"""CI for the animations: every animation rendered at anim_ci (160x90, 8 frames) and diffed frame by frame
+"""CI for the animations: every animation rendered at anim_ci (320x180, 8 frames) and diffed frame by frame
 against tests/reference/<id>/frameNNN.png with the stills' rule; its MP4 decodes to the frames it declares."""
 
 import numpy as np
