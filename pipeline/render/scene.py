@@ -227,8 +227,12 @@ def _key_irradiance(points: np.ndarray, normal: np.ndarray, key: dict, n: int = 
     return radiance * np.sum(cos_p * cos_l / dist2, axis=1) * da
 
 
-def floor_mesh(c: np.ndarray, r: float, z: float, key: dict):
-    """A matte disc at height z whose albedo makes its unshadowed radiance equal the background."""
+def floor_arrays(c: np.ndarray, r: float, z: float, key: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The studio floor as plain arrays: vertices (n, 3), faces (m, 3) and a per-vertex albedo (n,).
+
+    A disc at height z around c, out to FLOOR_RADIUS scene radii, whose albedo makes its unshadowed
+    radiance equal the background's (so it fades into the backdrop and only shadows show).
+    """
     inner = np.linspace(0.0, 4.0 * r, 41)
     outer = np.geomspace(4.0 * r, FLOOR_RADIUS * r, 31)[1:]
     radii = np.concatenate([inner, outer])
@@ -248,25 +252,36 @@ def floor_mesh(c: np.ndarray, r: float, z: float, key: dict):
     quads_a = np.stack([base0 + k, base1 + k, base1 + k1], axis=-1).reshape(-1, 3)
     quads_b = np.stack([base0 + k, base1 + k1, base0 + k1], axis=-1).reshape(-1, 3)
     faces = np.concatenate([fan, quads_a, quads_b])
-    up = np.array([0.0, 0.0, 1.0])
-    e_key = _key_irradiance(vertices, up, key)
+    e_key = _key_irradiance(vertices, np.array([0.0, 0.0, 1.0]), key)
     # Unshadowed floor radiance = albedo * (L_env + E_key / pi); make it equal L_env.
     albedo = np.clip(ENV_RADIANCE / (ENV_RADIANCE + e_key / np.pi), FLOOR_MIN_ALBEDO, 1.0)
-    colours = np.repeat(albedo[:, None], 3, axis=1)
-    normals = np.tile(up, (len(vertices), 1))
-    bsdf = {"type": "diffuse", "reflectance": {"type": "mesh_attribute", "name": VERTEX_COLOR}}
-    return mesh_from_arrays("studio_floor", vertices, faces, normals, bsdf, colours)
+    return vertices, faces, albedo
+
+
+def studio_layout(stage: Stage, camera: Camera, width: int, height: int) -> dict:
+    """The studio around a stage as plain numbers and arrays, renderer-neutral (docs/design.md §5).
+
+    Returns a dict: ``centre`` (3,) and ``radius`` of the stage's studio box (`Stage.studio_box`);
+    ``key``, the square soft box (``position``, ``target``, ``side``, ``radiance``: see `key_light`);
+    ``env_radiance``, the constant grey environment; ``floor``, None or ``(vertices, faces, albedo)``
+    (`floor_arrays`).  `studio_dict` turns it into Mitsuba's dict; other renderers (the Cycles peer
+    bench, exports) read it as it is.
+    """
+    c, r, lo, hi = _bounds_sphere(stage)
+    key = key_light(camera, c, r, width, height)
+    floor = floor_arrays(c, r, float(lo[2]) - FLOOR_GAP * r, key) if stage.floor else None
+    return {"centre": c, "radius": r, "key": key, "env_radiance": ENV_RADIANCE, "floor": floor}
 
 
 def studio_dict(stage: Stage, camera: Camera, preset: Preset) -> dict:
     """Sensor, lights and floor (everything but the stage's own shapes)."""
     import mitsuba as mi
 
-    c, r, lo, hi = _bounds_sphere(stage)
+    studio = studio_layout(stage, camera, preset.width, preset.height)
+    c, r, key = studio["centre"], studio["radius"], studio["key"]
     T = mi.ScalarTransform4f
     origin = np.asarray(camera.origin, dtype=np.float64)
     dist = float(np.linalg.norm(origin - c)) + r
-    key = key_light(camera, c, r, preset.width, preset.height)
     out = {
         "sensor": {
             "type": "perspective",
@@ -288,8 +303,11 @@ def studio_dict(stage: Stage, camera: Camera, preset: Preset) -> dict:
             "emitter": {"type": "area", "radiance": {"type": "rgb", "value": [key["radiance"]] * 3}},
         },
     }
-    if stage.floor:
-        out["floor"] = floor_mesh(c, r, float(lo[2]) - FLOOR_GAP * r, key)
+    if studio["floor"] is not None:
+        vertices, faces, albedo = studio["floor"]
+        bsdf = {"type": "diffuse", "reflectance": {"type": "mesh_attribute", "name": VERTEX_COLOR}}
+        out["floor"] = mesh_from_arrays("studio_floor", vertices, faces, np.tile([0.0, 0.0, 1.0], (len(vertices), 1)),
+                                        bsdf, np.repeat(albedo[:, None], 3, axis=1))
     return out
 
 
