@@ -196,6 +196,8 @@ def stage_digest(stage) -> str:
     _feed(h, [(lab.text, lab.at, lab.colour, lab.size, tuple(lab.offset)) for lab in stage.labels])
     _feed(h, stage.camera)
     _feed(h, [stage.caption, stage.floor])
+    if stage.studio_bounds is not None:  # the studio box moves the light and floor (older keys stay valid)
+        _feed(h, ["studio_bounds", *stage.studio_bounds])
     return h.hexdigest()
 
 

@@ -203,9 +203,12 @@ class Stage:
             raise TypeError(f"stage camera must be a Camera, got {type(self.camera).__name__}")
         if self.studio_bounds is not None:
             box = np.asarray(self.studio_bounds, dtype=np.float64)
-            if box.shape != (2, 3) or not np.all(np.isfinite(box)) or np.any(box[0] > box[1]):
-                raise ValueError("studio_bounds must be a finite (lo, hi) pair of 3-vectors with lo <= hi, "
-                                 f"got shape {box.shape}")
+            if box.shape != (2, 3):
+                raise ValueError(f"studio_bounds must be a (lo, hi) pair of 3-vectors, shape (2, 3); got shape {box.shape}")
+            if not np.all(np.isfinite(box)):
+                raise ValueError(f"studio_bounds must be finite, got {box.tolist()}")
+            if np.any(box[0] > box[1]):
+                raise ValueError(f"studio_bounds needs lo <= hi on every axis, got lo {box[0]} and hi {box[1]}")
             object.__setattr__(self, "studio_bounds", (box[0].copy(), box[1].copy()))
 
     @property

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 from pipeline import cache
 from pipeline.stage import Camera, Stage
@@ -18,6 +19,12 @@ def test_stage_digest_sees_every_change_and_only_changes():
     moved = small_stage()
     moved = Stage(moved.objects, moved.labels, Camera.looking_at(target=(0.5, 0.2, 0), azimuth=-58, elevation=30))
     assert cache.stage_digest(moved) != base  # the camera
+    st = small_stage()
+    lo, hi = st.bounds()
+    boxed = replace(st, studio_bounds=(lo - 1.0, hi + 1.0))
+    assert cache.stage_digest(boxed) != base  # the studio box (it moves the key light and the floor)
+    assert cache.stage_digest(replace(st, studio_bounds=(lo - 1.0, hi + 1.0))) == cache.stage_digest(boxed)
+    assert cache.stage_digest(replace(st, moving_camera=True)) == base  # changes no pixel
 
 
 def test_manifest_survives_damage(tmp_path):
