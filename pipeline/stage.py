@@ -204,7 +204,8 @@ class Stage:
         if self.studio_bounds is not None:
             box = np.asarray(self.studio_bounds, dtype=np.float64)
             if box.shape != (2, 3):
-                raise ValueError(f"studio_bounds must be a (lo, hi) pair of 3-vectors, shape (2, 3); got shape {box.shape}")
+                raise ValueError(f"studio_bounds must be a (lo, hi) pair of 3-vectors, shape (2, 3); "
+                                 f"got shape {box.shape}")
             if not np.all(np.isfinite(box)):
                 raise ValueError(f"studio_bounds must be finite, got {box.tolist()}")
             if np.any(box[0] > box[1]):
