@@ -24,6 +24,7 @@ EPILOG = """examples:
   python -m pipeline video part1/belt_trick -q ci   a multi-step figure as an MP4
   python -m pipeline video part2/rotation_line_motion -q draft   an animation's MP4
   python -m pipeline build 'part2/*_motion' -q anim_ci --frames 0:4   some frames of animations
+  python -m pipeline export part2/rotation_line --step 2 out/   a step's GLB + camera/lights JSON
   python -m pipeline clean -q ci                    remove the ci outputs
 """
 
@@ -97,6 +98,12 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--steps", help="steps to use, e.g. 1-3 or 1,3,5 (default: all)")
     v.add_argument("--hold", type=float, default=1.0, help="seconds each step is held (default 1)")
     v.add_argument("--fade", type=float, default=0.5, help="seconds of cross-fade between steps (default 0.5)")
+    ex = sub.add_parser("export", help="write a figure step's scene for another renderer (Blender, three.js): "
+                                       "OUT/<name>_stepK.glb (meshes) and .json (camera, lights, materials, floor)")
+    ex.add_argument("figure", help="figure id, e.g. part2/rotation_line")
+    ex.add_argument("out", help="output folder (created if missing)")
+    ex.add_argument("--step", type=int, default=1, help="the step, from 1 (default 1)")
+    ex.add_argument("--frame", type=int, help="an animation's frame instead of a step (0-based, as frameNNN.png)")
     c = sub.add_parser("clean", help="remove rendered outputs (only folders the pipeline wrote)")
     c.add_argument("-q", "--quality", choices=list(PRESETS),
                    help="only this preset's outputs (default: every output folder the pipeline wrote)")
@@ -116,6 +123,8 @@ def main(argv: list[str] | None = None) -> int:
         return _deck(args)
     if args.command == "video":
         return _video(args)
+    if args.command == "export":
+        return _export(args)
     registry = discover(lazy=args.command in ("build", "list"))
     try:
         specs = registry.select(args.patterns)
@@ -339,6 +348,37 @@ def _video(args) -> int:
     out = Path(args.output) if args.output else paths().figures / "video" / preset.key / f"{spec.id}.mp4"
     write_video(frames, out, args.hold, args.fade)
     print(f"wrote {out}")
+    return 0
+
+
+def _export(args) -> int:
+    from pipeline.deck.export import export_stage
+
+    registry = discover()
+    try:
+        (spec,) = registry.select([args.figure])
+    except UnknownFigure as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        print(f"error: the output {out} exists and is not a folder", file=sys.stderr)
+        return 2
+    name = spec.id.rsplit("/", 1)[1]
+    try:
+        if args.frame is not None:
+            stage = spec.frame_stage(args.frame)  # checks the figure is animated and the frame exists
+            stem = f"{name}_frame{args.frame:03d}"
+        else:
+            if not 1 <= args.step <= spec.steps:
+                raise ValueError(f"{spec.id} has steps 1..{spec.steps}, not --step {args.step}")
+            stage = spec.stage(args.step - 1)
+            stem = f"{name}_step{args.step}"
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    glb, js = export_stage(stage, out, stem)
+    print(f"wrote {glb} ({glb.stat().st_size // 1024} KB, {len(stage.objects)} meshes) and {js}")
     return 0
 
 

@@ -27,7 +27,7 @@ from pipeline.cache import Manifest
 from pipeline.config import paths
 from pipeline.deck.page import FigureView, render_page
 from pipeline.deck.slides import DeckError, FigureRef, Problem, parse_dir
-from pipeline.executor import build_figures, image_paths
+from pipeline.executor import build_figures, frame_name, image_paths
 from pipeline.files import is_owned, mark_owned
 
 SLIDES = paths().scenes
@@ -48,6 +48,8 @@ class DeckResult:
     rendered: int = 0
     cached: int = 0
     videos_encoded: int = 0
+    models: int = 0
+    models_exported: int = 0
     pdf: Path | None = None
     pdf_pages: int = 0
     handout: Path | None = None
@@ -60,7 +62,8 @@ class DeckResult:
         pdf += f", {self.handout_pages}-page handout" if self.handout else ""
         return (f"deck: {self.slides} slides (parts {', '.join(map(str, self.parts))}), {self.equations} equations, "
                 f"{self.figures} figures ({self.rendered} images rendered, {self.cached} cached), "
-                f"{self.videos} videos ({self.videos_encoded} encoded){pdf} -> {_rel(self.out / 'index.html')} "
+                f"{self.videos} videos ({self.videos_encoded} encoded), "
+                f"{self.models} 3D views ({self.models_exported} exported){pdf} -> {_rel(self.out / 'index.html')} "
                 f"in {self.seconds:.2f}s")
 
 
@@ -76,6 +79,37 @@ def _video_name(f: FigureRef) -> str:
         return f"video/{f.fig_id}.mp4"
     tag = hashlib.sha1(f"{f.steps}|{f.hold}|{f.fade}".encode()).hexdigest()[:8]
     return f"video/{f.fig_id}-{tag}.mp4"
+
+
+#: Frames a printed animation shows (its filmstrip): evenly spread, the first and the last kept.
+FILMSTRIP = 4
+#: The preset that renders the animations of a deck at a preset that renders no frames (ci).
+ANIMATION_PRESET = {"ci": "anim_ci"}
+
+
+def is_animation(f: FigureRef, spec) -> bool:
+    """An animated figure (`@figure(frames=N)`) named without steps or {video} shows as its animation;
+    `#k` shows its stills, `{video}` its steps as a cross-faded video."""
+    return bool(getattr(spec, "frames", 0)) and f.steps is None and not f.video
+
+
+def animation_preset(preset):
+    """The preset whose frames the deck shows for animations: the deck's own, or for a preset that
+    renders no frames its animation preset (ci -> anim_ci).  Stills off: the deck shows the frames."""
+    from dataclasses import replace
+
+    from pipeline.presets import get_preset
+
+    if preset.max_frames == 0:
+        preset = get_preset(ANIMATION_PRESET.get(preset.name, "anim_ci"))
+    return replace(preset, stills=False)
+
+
+def filmstrip(frames: list[int], n: int = FILMSTRIP) -> list[int]:
+    """`n` of the rendered `frames`, evenly spread, first and last kept (fewer if there are fewer)."""
+    if len(frames) <= n:
+        return list(frames)
+    return sorted({frames[round(k * (len(frames) - 1) / (n - 1))] for k in range(n)})
 
 
 def check_figures(parts, registry) -> tuple[list[Problem], dict[str, object]]:
@@ -125,9 +159,11 @@ class Prepared:
 
 
 def prepare(quality: str = "final", slides_dir: Path | str | None = None,
-            parts: list[int] | None = None) -> Prepared:
+            parts: list[int] | None = None, models: bool | set = False) -> Prepared:
     """Parse the slide files, check every figure reference and formula, assemble the page.
 
+    models: the page offers a 3D view of every figure step (the build supplies models/<id>/stepK.js), or,
+    given a set of figure ids, of those figures' steps.
     Raises DeckError listing every problem (file, line, slide, text).  Renders nothing.
     """
     from pipeline.figures import discover
@@ -143,21 +179,30 @@ def prepare(quality: str = "final", slides_dir: Path | str | None = None,
     part_files, problems = parse_dir(slides_dir, parts)
     timings["parse"] = time.perf_counter() - tp
     tp = time.perf_counter()
-    registry = discover()
+    registry = discover(lazy=True)  # from the index: no scene module (nor trimesh, scipy) is imported
     timings["discover"] = time.perf_counter() - tp
     fig_problems, used = check_figures(part_files, registry)
     problems += fig_problems
     aspect = preset.width / preset.height
 
+    anim = animation_preset(preset)
+
     def resolve(f: FigureRef) -> FigureView | None:
         spec = used.get(f.fig_id)
         if spec is None:
             return None
+        if is_animation(f, spec):
+            strip = filmstrip(spec.frame_indices(anim.max_frames))
+            stills = [f"img/{f.fig_id}/{frame_name(k)}.png" for k in strip]
+            times = [spec.frame_t(k) for k in strip]
+            return FigureView(stills, aspect, spec.title, f"video/{f.fig_id}.anim.mp4", animation=times)
         steps = f.steps or list(range(1, spec.steps + 1))
         if any(k > spec.steps for k in steps):
             return None
         stills = [f"img/{f.fig_id}/step{k}.png" for k in steps]
-        return FigureView(stills, aspect, spec.title, _video_name(f) if f.video else None)
+        wanted = models is True or (bool(models) and f.fig_id in models)
+        meshes = [f"models/{f.fig_id}/step{k}.js" for k in steps] if wanted and not f.video else None
+        return FigureView(stills, aspect, spec.title, _video_name(f) if f.video else None, models=meshes)
 
     tp = time.perf_counter()
     page, stats = render_page(part_files, resolve, preset=preset.key, generator=f"pipeline.deck ({preset.key})")
@@ -171,8 +216,12 @@ def prepare(quality: str = "final", slides_dir: Path | str | None = None,
 
 def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir: Path | str | None = None,
                parts: list[int] | None = None, pdf: bool = False, plain: bool = False,
-               log=None, handout: bool = False) -> DeckResult:
+               log=None, handout: bool = False, view3d: bool = True) -> DeckResult:
     """Build the deck (see the module doc); raises DeckError with every problem found.
+
+    view3d: give every figure step a 3D view (three.js, installed once with npm; without npm or
+    the registry the deck is built without them, with a warning); a collection of figure ids gives
+    only those figures 3D views (the browser test's cheap deck).
 
     pdf: also print deck.pdf (one page a slide); handout: also print deck-handout.pdf (every step of
     every multi-step figure on a page of its own).  Both need Chromium.
@@ -190,29 +239,45 @@ def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir
     if out.exists() and not is_owned(out) and (not out.is_dir() or any(out.iterdir())):
         raise DeckError(f"refusing to write the deck into {out}: it exists and was not written by the pipeline "
                         "(choose an empty or new folder with --out)")
-    prep = prepare(quality, slides_dir, parts)
+    three = None  # the three.js bundle for the 3D views (None: the deck has none)
+    if view3d:
+        from pipeline.deck.three import ThreeUnavailable, bundle_path, ensure_bundle
+
+        three = bundle_path() if bundle_path().is_file() else None
+        if three is None:
+            prepare(quality, slides_dir, parts)  # bad slide text fails before npm runs
+            try:
+                three = ensure_bundle(log)
+            except ThreeUnavailable as exc:
+                log(f"warning: the deck is built WITHOUT 3D views: {exc}")
+    prep = prepare(quality, slides_dir, parts, models=three is not None and (view3d is True or set(view3d)))
     preset, part_files, used, page, stats = prep.preset, prep.part_files, prep.used, prep.page, prep.stats
     timings = dict(prep.timings)
 
     # Figures, through the build cache.
-    rendered = cached = 0
-    specs = list(used.values())
-    if specs:
-        tp = time.perf_counter()
-        report = build_figures(specs, preset, progress="plain" if plain else "auto")
-        timings["figures"] = time.perf_counter() - tp
+    rendered = cached = anim_encoded = 0
+    refs = [(f, used[f.fig_id]) for pf in part_files for s in pf.slides for f in s.figures]
+    animated = list({spec.id: spec for f, spec in refs if is_animation(f, spec)}.values())
+    still = list({spec.id: spec for f, spec in refs if not is_animation(f, spec)}.values())
+    anim = animation_preset(preset)
+    failed: list[str] = []
+    tp = time.perf_counter()
+    for group, at in ((still, preset), (animated, anim)):
+        if not group:
+            continue
+        report = build_figures(group, at, progress="plain" if plain else "auto")
         if report is None:
             raise DeckError("interrupted while building figures; the deck was not written")
-        rendered, cached = report.count("rendered"), report.count("cached")
-        if report.failed_figures:
-            where = []
-            for pf in part_files:
-                for s in pf.slides:
-                    for f in s.figures:
-                        if f.fig_id in report.failed_figures:
-                            where.append(Problem(s.file, f.line, s.title.text, f.source,
-                                                 f"figure {f.fig_id} failed to render (traceback above)"))
-            raise DeckError(where or f"figures failed to render: {', '.join(report.failed_figures)}")
+        rendered += report.count("rendered")
+        anim_encoded += report.count("encoded")
+        cached += report.count("cached")
+        failed += report.failed_figures
+    timings["figures"] = time.perf_counter() - tp
+    if failed:
+        why = "failed to render (traceback above)"
+        where = [Problem(s.file, f.line, s.title.text, f.source, f"figure {f.fig_id} {why}")
+                 for pf in part_files for s in pf.slides for f in s.figures if f.fig_id in failed]
+        raise DeckError(where or f"figures failed to render: {', '.join(failed)}")
 
     # Images and videos the page refers to.
     files: dict[str, Path] = {}
@@ -221,24 +286,49 @@ def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir
         for s in pf.slides:
             for f in s.figures:
                 spec = used[f.fig_id]
+                if is_animation(f, spec):
+                    files.update(animation_files(spec, anim))
+                    continue
                 steps = f.steps or list(range(1, spec.steps + 1))
                 srcs = [image_paths(preset.key, f.fig_id, k - 1)["png"] for k in steps]
                 for k, src in zip(steps, srcs, strict=True):
                     files[f"img/{f.fig_id}/step{k}.png"] = src
                 if f.video:
                     videos[_video_name(f)] = (srcs, f.hold, f.fade)
-    files.update(animation_files(specs, preset))
     missing = [str(p) for p in files.values() if not p.exists()]
     if missing:
         raise DeckError(f"rendered images are missing (was figures/{preset.key} removed during the build?): "
                         + ", ".join(missing[:5]))
     manifest = Manifest(paths().figures / preset.key / "manifest.json")
-    damaged = sorted({str(p) for fig_id, spec in used.items() for k in range(spec.steps)
-                      for p in manifest.damaged(Manifest.image_id(fig_id, k))})
+    damaged = sorted({str(p) for spec in still for k in range(spec.steps)
+                      for p in manifest.damaged(Manifest.image_id(spec.id, k))})
+    if animated:
+        anim_manifest = Manifest(paths().figures / anim.key / "manifest.json")
+        damaged += sorted({str(p) for spec in animated for k in spec.frame_indices(anim.max_frames)
+                           for p in anim_manifest.damaged(Manifest.frame_id(spec.id, k))})
     if damaged:
         raise DeckError("rendered images differ from the size and hash their build recorded (edited or damaged; "
                         "rebuild them with --force): " + ", ".join(damaged[:5]))
-    encoded = 0
+    links: dict[str, Path] = {}  # content-addressed cache files: hard-linked, not copied
+    exported = 0
+    if three is not None:
+        from pipeline.deck.models import cached_model
+
+        tp = time.perf_counter()
+        links["js/three-viewer.js"] = three
+        for pf in part_files:
+            for s in pf.slides:
+                for f in s.figures:
+                    spec = used[f.fig_id]
+                    if f.video or is_animation(f, spec) or (view3d is not True and f.fig_id not in view3d):
+                        continue
+                    for k in f.steps or range(1, spec.steps + 1):
+                        rel = f"models/{f.fig_id}/step{k}.js"
+                        if rel not in links:
+                            links[rel], new = cached_model(spec, k - 1, preset, manifest)
+                            exported += new
+        timings["models"] = time.perf_counter() - tp
+    encoded = anim_encoded
     if videos:
         from pipeline.deck.video import cached_video
 
@@ -257,11 +347,14 @@ def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir
     os.umask(umask)
     os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it private; the deck is an ordinary folder
     result = DeckResult(out, stats.slides, [pf.part for pf in part_files], len(used), stats.images,
-                        stats.videos, stats.equations, rendered, cached, encoded)
+                        stats.videos, stats.equations, rendered, cached, encoded, models=stats.models,
+                        models_exported=exported)
     try:
         mark_owned(staging, "slide deck")
         for rel, src in files.items():
             _copy(src, staging / rel)
+        for rel, src in links.items():
+            _link(src, staging / rel)
         (staging / "index.html").write_text(page, encoding="utf-8")
         timings["assemble"] = time.perf_counter() - tp
         if pdf:
@@ -285,20 +378,18 @@ def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir
     return result
 
 
-def animation_files(specs, preset) -> dict[str, Path]:
-    """The deck's copies of the animations among `specs` built at `preset`: deck path -> source.
+def animation_files(spec, preset) -> dict[str, Path]:
+    """The deck's copies of one animation built at `preset` (see `animation_preset`): deck path -> source.
 
-    `video/<id>.anim.mp4` is the animation (figures/<preset>/<id>/<name>.mp4) and `img/<id>/poster.png`
-    its first frame.  Presets that render no frames (ci) give none; the page shows the stills then.
+    `video/<id>.anim.mp4` is the animation (figures/<preset>/<id>/<name>.mp4); `img/<id>/frameNNN.png`
+    are the frames of its filmstrip, the first of them the video's poster.
     """
     from pipeline.executor import frame_paths, video_path
 
-    out = {}
-    for spec in specs:
-        frames = spec.frame_indices(preset.max_frames) if spec.frames else []
-        if frames and video_path(preset.key, spec.id).is_file():
-            out[f"video/{spec.id}.anim.mp4"] = video_path(preset.key, spec.id)
-            out[f"img/{spec.id}/poster.png"] = frame_paths(preset.key, spec.id, frames[0])["png"]
+    frames = spec.frame_indices(preset.max_frames)
+    out = {f"video/{spec.id}.anim.mp4": video_path(preset.key, spec.id)}
+    for k in filmstrip(frames):
+        out[f"img/{spec.id}/{frame_name(k)}.png"] = frame_paths(preset.key, spec.id, k)["png"]
     return out
 
 
@@ -306,6 +397,15 @@ def _copy(src: Path, dst: Path) -> None:
     """Copy (not hard-link: a later edit of a figure file must not change a built deck)."""
     dst.parent.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(src, dst)
+
+
+def _link(src: Path, dst: Path) -> None:
+    """Hard-link a content-addressed cache file (never rewritten in place), else copy it."""
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        os.link(src, dst)
+    except OSError:
+        shutil.copyfile(src, dst)
 
 
 def _swap(staging: Path, out: Path) -> None:

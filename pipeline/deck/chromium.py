@@ -311,6 +311,23 @@ class Page:
         for kind in ("mousePressed", "mouseReleased"):
             self.send("Input.dispatchMouseEvent", {"type": kind, "x": x, "y": y, "button": "left", "clickCount": 1})
 
+    def drag(self, x0: float, y0: float, x1: float, y1: float, steps: int = 8, button: str = "left") -> None:
+        """A mouse drag from (x0, y0) to (x1, y1) with `button` held (pointer events, as a hand would)."""
+        buttons = {"left": 1, "right": 2, "middle": 4}[button]
+        self.send("Input.dispatchMouseEvent", {"type": "mouseMoved", "x": x0, "y": y0})
+        self.send("Input.dispatchMouseEvent", {"type": "mousePressed", "x": x0, "y": y0, "button": button,
+                                               "buttons": buttons, "clickCount": 1})
+        for i in range(1, steps + 1):
+            f = i / steps
+            self.send("Input.dispatchMouseEvent", {"type": "mouseMoved", "x": x0 + f * (x1 - x0),
+                                                   "y": y0 + f * (y1 - y0), "button": button, "buttons": buttons})
+        self.send("Input.dispatchMouseEvent", {"type": "mouseReleased", "x": x1, "y": y1, "button": button,
+                                               "buttons": 0, "clickCount": 1})
+
+    def wheel(self, x: float, y: float, delta_y: float) -> None:
+        """A mouse-wheel turn at (x, y): delta_y > 0 scrolls down (zooms a 3D view out)."""
+        self.send("Input.dispatchMouseEvent", {"type": "mouseWheel", "x": x, "y": y, "deltaX": 0, "deltaY": delta_y})
+
     def swipe(self, x0: float, y0: float, x1: float, y1: float, steps: int = 6) -> None:
         """A one-finger swipe from (x0, y0) to (x1, y1) on the touch screen."""
         self.send("Input.dispatchTouchEvent", {"type": "touchStart", "touchPoints": [{"x": x0, "y": y0}]})

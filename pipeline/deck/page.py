@@ -159,6 +159,8 @@ class FigureView:
     aspect: float
     title: str
     video: str | None = None
+    animation: list[float] | None = None  # an animation: `steps` is its filmstrip, these their t in [0, 1]
+    models: list[str] | None = None  # the 3D view of each step (models/<id>/stepK.js), when the deck has them
 
 
 @dataclass
@@ -167,6 +169,7 @@ class PageStats:
     equations: int = 0
     images: int = 0
     videos: int = 0
+    models: int = 0  # 3D views (one per figure step)
     notes: int = 0  # slides with speaker notes
     handout_pages: int = 0  # pages of the handout PDF (index.html?handout): one per step of every slide
     problems: list[Problem] = field(default_factory=list)
@@ -280,7 +283,25 @@ class _Renderer:
         alt = html.escape(f.caption.text or view.title)
         n = len(view.steps)
         frames = []
-        if view.video:
+        controls = ('<div class="vctl"><button type="button" class="vplay" aria-label="Pause" '
+                    'title="Pause / play (k)"></button><input class="vseek" type="range" min="0" max="1000" '
+                    'step="1" value="0" aria-label="Position in the video"><span class="vtime">0:00</span>'
+                    '<button type="button" class="vzoom" aria-label="Enlarge" title="Enlarge (z)"></button></div>')
+        kind = ""
+        if view.animation is not None:
+            # the video, its first frame as the poster; printed: a filmstrip of a few frames
+            self.stats.videos += 1
+            self.stats.images += n
+            kind = " anim"
+            frames.append(f'<video src="{_url(view.video)}" poster="{_url(view.steps[0])}" muted loop playsinline '
+                          f'preload="auto" aria-label="{alt}"></video>')
+            cells = "".join(f'<div><img src="{_url(src)}" alt="{alt} (t = {t:.2f})" decoding="async">'
+                            f'<span>t = {t:.2f}</span></div>'
+                            for src, t in zip(view.steps, view.animation, strict=True))
+            frames.append(f'<div class="strip" data-cells="{n}">{cells}</div>')
+            steps_attr = 1
+            dots = controls
+        elif view.video:
             self.stats.videos += 1
             self.stats.images += 1
             last = view.steps[-1]
@@ -288,10 +309,7 @@ class _Renderer:
                           f'preload="auto" aria-label="{alt}"></video>')
             frames.append(f'<img class="poster" src="{_url(last)}" alt="{alt}">')
             steps_attr = 1
-            dots = ('<div class="vctl"><button type="button" class="vplay" aria-label="Pause" title="Pause / play (k)">'
-                    '</button><input class="vseek" type="range" min="0" max="1000" step="1" value="0" '
-                    'aria-label="Position in the video"><span class="vtime">0:00</span>'
-                    '<button type="button" class="vzoom" aria-label="Enlarge" title="Enlarge (z)"></button></div>')
+            dots = controls
         else:
             for k, src in enumerate(view.steps):
                 cls = "step" + (" on" if k == 0 else "") + (" last" if k == n - 1 else "")
@@ -299,8 +317,14 @@ class _Renderer:
             self.stats.images += n
             steps_attr = n
             dots = f'<div class="dots">{"<i></i>" * n}</div>' if n > 1 else ""
+        models = ""
+        if view.models and not view.video:
+            self.stats.models += len(view.models)
+            models = f' data-models="{_url("|".join(view.models))}"'
+            frames.append('<button type="button" class="v3d" title="Turn it in 3D (3)" '
+                          'aria-label="3D view">3D</button>')
         caption = f"<figcaption>{cap}</figcaption>" if cap else ""
-        return (f'<figure class="fig" data-figure="{html.escape(f.fig_id)}" data-steps="{steps_attr}" '
+        return (f'<figure class="fig{kind}" data-figure="{html.escape(f.fig_id)}" data-steps="{steps_attr}"{models} '
                 f'title="Click to enlarge">'
                 f'<div class="box"><div class="frames" data-aspect="{view.aspect:.5f}">{"".join(frames)}</div></div>'
                 f"{caption}{dots}</figure>")
@@ -315,9 +339,9 @@ class _Renderer:
         fig_html = "".join(self.figure(f) for f in figs)
         steps = 1
         for f in figs:
-            if not f.video:
-                view = self.resolve(f)
-                steps = max(steps, len(view.steps) if view else 1)
+            view = self.resolve(f)
+            if view is not None and not view.video:
+                steps = max(steps, len(view.steps))
         if layout == "stack":
             parts, run = [], []  # source order: text runs and the figure row where the figures are
             placed = False
@@ -436,7 +460,7 @@ def _face(family: str, path: Path, weight: int) -> str:
             f'src:url(data:font/{path.suffix.lstrip(".").lower()};base64,{data}) format("{fmt}");}}')
 
 
-@lru_cache(maxsize=1)
+@lru_cache(maxsize=8)
 def _asset(name: str) -> str:
     return (ASSETS / name).read_text(encoding="utf-8")
 
@@ -484,7 +508,7 @@ def render_page(parts, resolve, preset: str = "", generator: str = "") -> tuple[
     meta = (f'<meta name="deck:slides" content="{total}"><meta name="deck:equations" content="{stats.equations}">'
             f'<meta name="deck:images" content="{stats.images}"><meta name="deck:videos" content="{stats.videos}">'
             f'<meta name="deck:preset" content="{html.escape(preset)}">'
-            f'<meta name="deck:notes" content="{stats.notes}">'
+            f'<meta name="deck:notes" content="{stats.notes}"><meta name="deck:models" content="{stats.models}">'
             f'<meta name="deck:handout-pages" content="{stats.handout_pages}">')
     page = (
         '<!doctype html>\n<html lang="en"><head><meta charset="utf-8">'
@@ -492,7 +516,7 @@ def render_page(parts, resolve, preset: str = "", generator: str = "") -> tuple[
         f'<meta name="generator" content="{html.escape(generator)}">{meta}'
         f"<title>{title}</title>\n<style>\n{font_css()}\n{_asset('deck.css')}</style></head>\n"
         f'<body><main id="stage">\n' + "\n".join(sections) + "\n</main>\n"
-        f"<script>\n{_asset('deck.js')}</script>\n</body></html>\n"
+        f"<script>\n{_asset('deck.js')}</script>\n<script>\n{_asset('view3d.js')}</script>\n</body></html>\n"
     )
     return page, stats
 

@@ -32,17 +32,31 @@ BORROWED = [  # (file, slide title): the slides of the real deck where the defec
     ("part3.md", "The quaternion Frenet equations"),  # slide 57: q_0', |q| = 1
     ("part3.md", "Closing the frame at least cost"),  # slide 64: three formulas on one line
     ("part4.md", "The Clifford algebra Cl(p, q)"),  # slide 71: two underbraces
+    ("part4.md", "Two reflections make a rotation"),  # an animation (kept: anim_ci, 8 frames of 160x90)
 ]
 STAND_IN = "![](part1/frames_2d#1)"
+ANIMATION = "part4/two_reflections_motion"  # the one animation the test deck renders; other animations are dropped
+# One real figure per part for the 3D views (step 1 only, at ci): kept on its borrowed slide as `#1`.
+MODELS = {1: "part1/frames_2d", 2: "part2/frame_pairs", 3: "part3/optimal_closed_framing", 4: "part4/two_reflections"}
 SIZES = {"1920x1080": (1920, 1080, False), "1280x720": (1280, 720, False), "phone": (390, 844, True)}
 
 
 def borrowed_slide(file: str, title: str) -> str:
-    """The Markdown of one real slide, its figures replaced by a cheap Part I figure."""
+    """The Markdown of one real slide, its figures replaced by a cheap Part I figure (ANIMATION kept,
+    other animations dropped, the figures of MODELS kept at step 1)."""
     text = (SCENES / file).read_text(encoding="utf-8")
     m = re.search(rf"^## {re.escape(title)}\s*$(.*?)(?=^## |\Z)", text, flags=re.M | re.S)
     assert m, f"slide {title!r} is no longer in scenes/{file}"
-    body = re.sub(r"^!\[[^\]]*\]\([^)]*\)(\{[^}]*\})?\s*$", STAND_IN, m.group(1), flags=re.M)
+
+    def swap(fig: re.Match) -> str:
+        ref = fig.group(1)
+        if ref == ANIMATION:
+            return fig.group(0)
+        if ref in MODELS.values():
+            return f"![]({ref}#1)"
+        return "" if ref.endswith("_motion") else STAND_IN
+
+    body = re.sub(r"^!\[[^\]]*\]\(([^)#]*)[^)]*\)(\{[^}]*\})?[ \t]*$", swap, m.group(1), flags=re.M)
     return f"## {title}\n{body.rstrip()}\n\n"
 
 
@@ -66,7 +80,8 @@ def deck(chromium, tmp_path_factory):
     borrowed = "".join(borrowed_slide(f, t) for f, t in BORROWED)
     (slides / "part2.md").write_text("# Borrowed from Parts II to IV\n\n" + borrowed, encoding="utf-8")
     out = tmp_path_factory.mktemp("deck") / "deck"
-    return build_deck("ci", out=out, slides_dir=slides, pdf=True, handout=True, plain=True, log=lambda m: None)
+    return build_deck("ci", out=out, slides_dir=slides, pdf=True, handout=True, plain=True, log=lambda m: None,
+                      view3d=set(MODELS.values()))
 
 
 @pytest.fixture(scope="module")
@@ -467,6 +482,165 @@ def test_video_plays_pauses_and_scrubs(page):
     assert page.eval("deck.slides[deck.index].querySelector('video').paused")
     page.eval("deck.go(0, 0)")
     assert page.eval("Array.prototype.every.call(document.querySelectorAll('video'), v => v.paused)")
+
+
+# -- animations (issue 17) ---------------------------------------------------------------------
+
+ANIM_VIDEO = "deck.slides[deck.index].querySelector('.fig.anim video')"
+
+
+def test_animation_plays_with_controls_and_stops_when_the_slide_is_left(page, deck):
+    k = fig_slide(page, ANIMATION)
+    assert k > 0
+    go(page, k)
+    page.wait_for(f"(() => {{ const v = {ANIM_VIDEO}; return v && v.readyState >= 2 && !v.paused; }})()", timeout=20)
+    info = page.eval(f"""(() => {{ const v = {ANIM_VIDEO}, f = v.closest('.fig');
+        return {{loop: v.loop, muted: v.muted, poster: v.getAttribute('poster'), w: v.videoWidth,
+                 steps: +deck.slides[deck.index].dataset.steps, controls: !!f.querySelector('.vctl .vplay')
+                 && !!f.querySelector('.vctl .vseek'), strip: f.querySelectorAll('.strip img').length}}; }})()""")
+    assert info["loop"] and info["muted"] and info["controls"] and info["w"] > 0
+    assert info["poster"].endswith("frame000.png") and info["steps"] == 1 and info["strip"] == 4
+    # it plays: the picture moves on (sampled twice; it loops, so "differs", not "grows")
+    seen = {page.eval(f"(() => new Promise(r => setTimeout(() => r({ANIM_VIDEO}.currentTime), 70)))()")
+            for _ in range(6)}
+    assert len(seen) >= 3, seen
+    # the ⏸ button pauses it and keeps the slide
+    b = page.eval(f"(() => {{ const r = {ANIM_VIDEO}.closest('.fig').querySelector('.vplay').getBoundingClientRect();"
+                  " return [r.left + r.width / 2, r.top + r.height / 2]; })()")
+    page.click(*b)
+    page.wait_for(f"{ANIM_VIDEO}.paused", timeout=5)
+    assert page.eval("deck.index") == k
+    t = page.eval(f"{ANIM_VIDEO}.currentTime")
+    page.eval("new Promise(r => setTimeout(r, 300))")
+    assert page.eval(f"{ANIM_VIDEO}.currentTime") == t
+    # scrub to the middle
+    page.eval(f"""(() => {{ const s = {ANIM_VIDEO}.closest('.fig').querySelector('.vseek');
+        s.value = 500; s.dispatchEvent(new Event('input')); s.dispatchEvent(new Event('change')); }})()""")
+    page.wait_for(f"(() => {{ const v = {ANIM_VIDEO}; return Math.abs(v.currentTime / v.duration - 0.5) < 0.1; }})()",
+                  timeout=5)
+    page.key("k")
+    page.wait_for(f"!{ANIM_VIDEO}.paused", timeout=5)
+    # leaving the slide stops it; coming back plays it from the start
+    page.key("ArrowRight")
+    assert page.eval("deck.index") == k + 1 if k + 1 < deck.slides else True
+    page.eval(f"deck.go({k - 1}, 0)")
+    assert page.eval(f"deck.slides[{k}].querySelector('.fig.anim video').paused")
+    go(page, k)
+    page.wait_for(f"!{ANIM_VIDEO}.paused", timeout=5)
+    go(page, 0)
+    assert page.eval("Array.prototype.every.call(document.querySelectorAll('video'), v => v.paused)")
+
+
+def test_pdf_and_handout_show_the_animation_as_a_filmstrip(deck):
+    """Printed, the animation is 4 of its frames (the anim_ci preset's 160x90 images)."""
+    from pypdf import PdfReader
+
+    from pipeline.presets import get_preset
+
+    small = (get_preset("anim_ci").width, get_preset("anim_ci").height)
+    for pdf in ("deck.pdf", "deck-handout.pdf"):
+        pages = PdfReader(str(deck.out / pdf)).pages
+        strips = [sum(im.image.size == small for im in pg.images) for pg in pages]
+        assert strips.count(4) == 1 and set(strips) <= {0, 4}, (pdf, strips)
+
+
+# -- each figure in 3D (issue 20) -----------------------------------------------------------------
+
+def view3d_rect(page):
+    return page.eval("(() => { const b = document.querySelector('.view3d').getBoundingClientRect();"
+                     " return [b.left, b.top, b.width, b.height]; })()")
+
+
+def canvas_pixels(page, rect):
+    import numpy as np
+    from PIL import Image
+
+    x, y, w, h = rect
+    png = page.screenshot(clip=(x + 4, y + 44, w - 8, h - 70))  # inside the buttons and the hint line
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(np.int16)
+
+
+@pytest.mark.parametrize("part", sorted(MODELS))
+def test_3d_view_shows_the_scene_orbits_zooms_and_resets_to_the_slides_camera(page, deck, part):
+    """`3` swaps the step's image for its three.js scene, seen from the slide's camera (the Stage's
+    placed camera, computed here independently); a mouse drag orbits (same distance to the target),
+    the wheel zooms, `0` puts the camera and the picture back; `3` closes."""
+    import numpy as np
+
+    from pipeline.figures import discover
+    from pipeline.presets import get_preset
+
+    if page.eval("+document.querySelector('meta[name=\"deck:models\"]').content") == 0:
+        pytest.fail("the deck has no 3D views: three.js was not installed (see the deck build's warning)")
+    fig = MODELS[part]
+    k = fig_slide(page, fig)
+    assert k >= 0 and page.eval(f"deck.slides[{k}].dataset.part") == str(min(part, 2)), "test deck: parts 1 and 2"
+    go(page, k)
+    page.key("3")
+    page.wait_for("deck.view3d.ready || deck.view3d.error", timeout=90)
+    assert page.eval("deck.view3d.error") is None and page.eval("deck.view3d.key") == f"{fig}#1"
+    assert page.eval("[deck.index, deck.step]") == [k, 0]
+
+    cam = discover().figures[fig].stage(0).placed_camera(get_preset("ci").aspect)
+    home = page.eval("deck.view3d.camera()")
+    np.testing.assert_allclose(home["position"], cam.origin, rtol=0, atol=1e-5)
+    np.testing.assert_allclose(home["target"], cam.target, rtol=0, atol=1e-5)
+    np.testing.assert_allclose(home["up"], cam.up, rtol=0, atol=1e-6)
+    fov_y = np.degrees(2 * np.arctan(np.tan(np.radians(cam.fov) / 2) / (16 / 9)))
+    assert abs(home["fov"] - fov_y) < 1e-3
+
+    rect = view3d_rect(page)
+    before = canvas_pixels(page, rect)
+    bg = np.array([int(c, 16) for c in ("ee", "ee", "ee")])
+    lit = np.abs(before - bg).sum(axis=-1) > 30
+    assert lit.mean() > 0.01, f"the canvas shows (almost) nothing but background: {lit.mean():.4f}"
+
+    cx, cy = rect[0] + rect[2] / 2, rect[1] + rect[3] / 2
+    page.drag(cx, cy, cx + 0.2 * rect[2], cy + 0.05 * rect[3])
+    page.frame()
+    turned = page.eval("deck.view3d.camera()")
+    p0, p1, t = (np.array(v) for v in (home["position"], turned["position"], home["target"]))
+    angle = np.degrees(np.arccos(np.clip(np.dot(p0 - t, p1 - t) / np.linalg.norm(p0 - t) / np.linalg.norm(p1 - t),
+                                         -1, 1)))
+    assert angle > 10, f"the drag turned the view by {angle:.1f} degrees only"
+    assert abs(np.linalg.norm(p1 - t) / np.linalg.norm(p0 - t) - 1) < 1e-6, "an orbit keeps the distance"
+    assert np.abs(canvas_pixels(page, rect) - before).mean() > 1.0, "the picture changed"
+    assert page.eval("[deck.index, deck.step]") == [k, 0], "dragging does not turn the page"
+
+    page.wheel(cx, cy, -400)
+    page.frame()
+    zoomed = np.array(page.eval("deck.view3d.camera()")["position"])
+    assert np.linalg.norm(zoomed - t) < 0.95 * np.linalg.norm(p1 - t), "the wheel zooms in"
+
+    page.key("0")
+    page.frame()
+    back = page.eval("deck.view3d.camera()")
+    np.testing.assert_allclose(back["position"], home["position"], atol=1e-6)
+    np.testing.assert_allclose(back["target"], home["target"], atol=1e-6)
+    assert np.abs(canvas_pixels(page, rect) - before).mean() < 0.5, "reset shows the slide's view again"
+
+    page.key("3")
+    assert page.eval("document.querySelectorAll('.view3d').length") == 0
+
+
+def test_3d_view_follows_steps_and_closes_when_the_slide_is_left(page, deck):
+    k = fig_slide(page, "part1/frames_2d")
+    go(page, k)
+    r = page.eval(f"(() => {{ const b = deck.slides[{k}].querySelector('.v3d').getBoundingClientRect();"
+                  " return [b.left + b.width / 2, b.top + b.height / 2]; })()")
+    page.click(*r)  # the figure's 3D button
+    page.wait_for("deck.view3d.ready", timeout=60)
+    assert page.eval("deck.view3d.key") == "part1/frames_2d#1" and not page.eval("deck.zoomed")
+    page.key("ArrowRight")
+    page.wait_for("deck.view3d.ready && deck.view3d.key === 'part1/frames_2d#2'", timeout=60)
+    assert page.eval("[deck.index, deck.step]") == [k, 1]
+    page.key("Escape")
+    assert page.eval("document.querySelectorAll('.view3d').length") == 0
+    page.key("3")
+    page.wait_for("deck.view3d.ready", timeout=60)
+    go(page, k + 1)
+    assert page.eval("document.querySelectorAll('.view3d').length") == 0 and not page.eval("deck.view3d.ready")
+    assert page.eval("deck.slides.every(s => !s.querySelector('.fig.anim[data-models]'))"), "animations: video only"
 
 
 # -- defect 6: the title slide ----------------------------------------------------------------

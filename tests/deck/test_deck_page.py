@@ -106,6 +106,46 @@ def test_figure_markup_steps_video_and_counts(tmp_path):
     assert '<meta name="deck:slides" content="4">' in page
 
 
+def test_animation_markup_video_poster_controls_and_filmstrip(tmp_path):
+    """An animation is one step of its slide: a looping <video> whose poster is its first frame,
+    the video controls, and a filmstrip (shown only in print) of the frames with their t."""
+    pf, problems = slides(tmp_path, """\
+# Part one
+## Motion
+![](part2/x_motion)
+""")
+    assert not problems
+    strip = [f"img/part2/x_motion/frame{k:03d}.png" for k in (0, 40, 79, 119)]
+    times = [0.0, 40 / 119, 79 / 119, 1.0]
+
+    def resolve(f):
+        return FigureView(strip, 16 / 9, "T", "video/part2/x_motion.anim.mp4", animation=times)
+
+    page, stats = render_page([pf], resolve, preset="ci")
+    assert not stats.problems and stats.videos == 1 and stats.images == 4
+    sec = re.findall(r'<section class="slide ([^"]*)"[^>]*data-steps="(\d+)"', page)
+    assert sec[-1] == ("layout-stack", "1"), "the filmstrip's frames are not steps of the slide"
+    fig = re.search(r'<figure class="fig anim".*?</figure>', page, flags=re.S).group(0)
+    video = re.search(r"<video [^>]*>", fig).group(0)
+    assert 'src="video/part2/x_motion.anim.mp4"' in video and 'poster="img/part2/x_motion/frame000.png"' in video
+    assert " loop " in video and " muted " in video
+    assert 'class="vplay"' in fig and 'class="vseek"' in fig
+    cells = re.findall(r'<div><img src="([^"]+)"[^>]*><span>t = ([0-9.]+)</span></div>', fig)
+    assert [c[0] for c in cells] == strip and [float(c[1]) for c in cells] == [0.0, 0.34, 0.66, 1.0]
+
+
+def test_filmstrip_spreads_frames_evenly_keeping_first_and_last():
+    from pipeline.deck.build import filmstrip
+
+    frames = [0, 17, 34, 51, 68, 85, 102, 119]  # anim_ci: 8 of 120
+    assert filmstrip(frames) == [0, 34, 85, 119]
+    assert filmstrip(list(range(120))) == [0, 40, 79, 119]
+    assert filmstrip([0, 5, 9], 4) == [0, 5, 9]
+    six = filmstrip(list(range(120)), 6)
+    gaps = [b - a for a, b in zip(six, six[1:], strict=False)]
+    assert max(gaps) - min(gaps) <= 1
+
+
 def test_page_fetches_nothing_from_the_network(tmp_path):
     pf, _ = slides(tmp_path, "% D\n# P\n## S\n$x$ and ![x](part1/a)\n![](part1/a#1)\n")
     page, _ = render_page([pf], lambda f: FigureView(["img/part1/a/step1.png"], 16 / 9, "T"))

@@ -29,6 +29,7 @@
     ["b or .", "black screen"],
     ["z or a click on a figure", "enlarge the figure (Esc to close)"],
     ["k", "pause / play the video"],
+    ["3 or the figure\u2019s 3D button", "turn the figure in 3D (drag, wheel; 0 resets, 3 or Esc closes)"],
     ["f", "full screen"],
     ["r", "presenter view: restart the timer"],
     ["?", "this help"],
@@ -202,6 +203,7 @@
     if (location.hash !== hash) { try { history.replaceState(null, "", location.pathname + location.search + hash); } catch (e) { /* file: quirks */ } }
     if (deck.zoomed) refreshZoom();
     if (PRESENTER) showPresenter();
+    if (deck.onshow) deck.onshow();  // the 3D view (view3d.js) follows the step or closes
   }
 
   deck.go = function (i, step, remote) {
