@@ -91,13 +91,28 @@ def main() -> int:
             print("FAIL: " + "; ".join(bad))
             return 1
         stages = ", ".join(f"{k} {v:.2f}" for k, v in r.timings.items())
+        # where a fresh process spends its time: imports (python -X importtime), the rest is the build
+        t = time.perf_counter()
+        res = subprocess.run([sys.executable, "-X", "importtime", *cmd[1:]], cwd=ROOT, capture_output=True, text=True)
+        traced = time.perf_counter() - t
+        top = {}
+        for line in res.stderr.splitlines():
+            m = re.match(r"import time:\s+\d+ \|\s+(\d+) \| (\S.*)$", line)
+            if m and not m.group(2).startswith(" "):
+                top[m.group(2)] = int(m.group(1)) / 1e6
+        imports = sum(top.values())
+        heavy = ", ".join(f"{k} {v:.2f}" for k, v in sorted(top.items(), key=lambda kv: -kv[1])[:4])
         load = os.getloadavg()[0] if hasattr(os, "getloadavg") else 0.0
         cores = os.cpu_count() or 1
         print(f"  text-only rebuild, fresh process (make deck): best {min(walls):.2f} s wall, "
               f"median {statistics.median(walls):.2f} s, CPU {min(cpus):.2f} s, over {len(walls)} runs "
               f"[budget {BUDGET_S:.1f} s]")
         print(f"  text-only rebuild, in-process:                best {min(inproc):.2f} s  ({stages})")
-        print(f"  machine: {cores} cores, load average {load:.1f}"
+        print(f"  fresh process under -X importtime: {traced:.2f} s wall, of which imports {imports:.2f} s "
+              f"(largest: {heavy})")
+        load1, load5, load15 = os.getloadavg() if hasattr(os, "getloadavg") else (0.0, 0.0, 0.0)
+        print(f"  machine: {cores} cores, load average {load1:.1f} / {load5:.1f} / {load15:.1f} (1 / 5 / 15 min; "
+              "timings under load are upper bounds)"
               + (f"; figures changed during the bench, cache re-warmed {rewarmed}x" if rewarmed else ""))
         if bad:
             print("FAIL: " + "; ".join(bad))

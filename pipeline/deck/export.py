@@ -25,18 +25,18 @@ from pipeline.files import atomic_write_text
 from pipeline.geometry.export import export as export_meshes
 from pipeline.geometry.shape import flatten
 from pipeline.palette import linear_to_srgb, to_hex
-from pipeline.render.scene import (
-    ENV_RADIANCE,
-    FLOOR_GAP,
-    FLOOR_MIN_ALBEDO,
-    FLOOR_RADIUS,
-    _bounds_sphere,
-    key_light,
-)
+from pipeline.render.scene import ENV_RADIANCE, FLOOR_GAP, FLOOR_MIN_ALBEDO, FLOOR_RADIUS, key_light
 
 #: Bump when the files written change, so caches keyed on it (the deck's GLB cache) re-export.
 EXPORT_VERSION = 1
 ASPECT = 16 / 9
+
+
+def _bounds_sphere(stage) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
+    """(centre, radius, lo, hi) of the stage's bounds, as the studio places its lights and floor from
+    them (pipeline/render/scene.py; tests/deck/test_deck_export.py checks the key light is the render's)."""
+    lo, hi = (np.asarray(b, dtype=np.float64) for b in stage.bounds())
+    return (lo + hi) / 2, max(float(np.linalg.norm(hi - lo)) / 2, 1e-3), lo, hi
 
 
 def _floats(v) -> list[float]:

@@ -422,16 +422,18 @@ def test_two_column_figures_are_large_top_aligned_and_enlarge(page):
     info = page.eval("""deck.slides.map((s, i) => {
         if (!s.classList.contains('layout-columns')) return null;
         s.classList.add('measure');
-        const f = s.querySelector('.frames').getBoundingClientRect(), c = s.querySelector('.body > .content');
+        const all = Array.from(s.querySelectorAll('.frames')).map(e => e.getBoundingClientRect());
+        const f = all[0], c = s.querySelector('.body > .content');
         const t = c.getBoundingClientRect(), sl = s.getBoundingClientRect();
         s.classList.remove('measure');
-        return [i, f.width * f.height / (sl.width * sl.height), f.top - t.top, f.width];
+        return [i, all.reduce((a, r) => a + r.width * r.height, 0) / (sl.width * sl.height), f.top - t.top, f.width];
     }).filter(x => x)""")
     assert len(info) >= 8
     areas = sorted(a for _, a, _, _ in info)
     # was 609x342, 22.6% of the slide, on every one; now the figure takes what the text leaves
     # (a slide whose equation needs a wide column keeps that size).  Median measured 0.30 on the
-    # deck of the first version, 0.26 after Part I gained three text-heavier figure slides.
+    # deck of the first version, 0.26 after Part I gained three text-heavier figure slides.  A
+    # slide with two figures (a still and its animation) is judged by the area they take together.
     assert areas[0] >= 0.225 and areas[len(areas) // 2] >= 0.25, areas
     assert all(abs(dy) <= 2 for _, _, dy, _ in info), "figures sit at the top, level with the text"
 
