@@ -67,6 +67,60 @@ def imports_of(path: Path, root: Path) -> set[str]:
     is a module under `root`, else `pkg`.
     """
     path = Path(path)
+    data = path.read_bytes()
+    memo = _imports_memo()
+    key = f"{path}|{root}|{hashlib.sha1(data).hexdigest()}"  # the file's content: an edit is a new entry
+    if key not in memo:  # parse each file once, not once per figure whose closure walks it
+        memo[key] = sorted(_parse_imports(path, root, data))
+        _imports_dirty.append(key)
+    return set(memo[key])
+
+
+_imports: dict[str, list[str]] = {}
+_imports_dirty: list[str] = []
+
+
+def _imports_path() -> Path:
+    from pipeline.config import paths
+
+    return paths().cache / "imports.json"
+
+
+def _imports_memo() -> dict[str, list[str]]:
+    """The imports of every file read so far, by content, kept across processes in .cache/imports.json
+    (a fresh `python -m pipeline deck` would otherwise parse some 80 files: about 1 s of a 2 s budget)."""
+    if not _imports:
+        _imports["#"] = []
+        try:
+            stored = json.loads(_imports_path().read_text())
+            if isinstance(stored, dict):
+                _imports.update({k: v for k, v in stored.items() if isinstance(v, list)})
+        except (OSError, ValueError):
+            pass
+    return _imports
+
+
+def save_imports_memo() -> None:
+    """Write the imports learnt in this process to .cache/imports.json (entries of edited files are dropped)."""
+    if not _imports_dirty:
+        return
+    live = {k: v for k, v in _imports.items() if k != "#" and _still_current(k)}
+    try:
+        atomic_write_text(_imports_path(), json.dumps(live, sort_keys=True))
+    except OSError:
+        pass
+    _imports_dirty.clear()
+
+
+def _still_current(key: str) -> bool:
+    path, _, digest = key.rpartition("|")
+    try:
+        return hashlib.sha1(Path(path.rpartition("|")[0]).read_bytes()).hexdigest() == digest
+    except OSError:
+        return False
+
+
+def _parse_imports(path: Path, root: Path, data: bytes) -> set[str]:
     parts = list(path.relative_to(root).with_suffix("").parts)
     if parts[-1] == "__init__":
         parts.pop()
@@ -74,7 +128,7 @@ def imports_of(path: Path, root: Path) -> set[str]:
     else:
         package = parts[:-1]
     out: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    for node in ast.walk(ast.parse(data.decode("utf-8"))):
         if isinstance(node, ast.Import):
             out |= {a.name for a in node.names}
         elif isinstance(node, ast.ImportFrom):
@@ -102,12 +156,24 @@ def module_file(name: str, root: Path) -> Path | None:
 
 
 _closure_memo: dict[tuple[str, str], list[Path]] = {}
+_file_memo: dict[tuple[str, Path], Path | None] = {}
+
+
+def _resolved_module_file(name: str, root: Path) -> Path | None:
+    """module_file(name, root).resolve(), remembered for this process (`clear_memo` forgets): each
+    figure's closure asks for the same few hundred names."""
+    key = (name, root)
+    if key not in _file_memo:
+        f = module_file(name, root)
+        _file_memo[key] = f.resolve() if f is not None else None
+    return _file_memo[key]
 
 
 def clear_memo() -> None:
     """Forget the module closures and code digests computed in this process (after source edits)."""
     _closure_memo.clear()
     _tree_cache.clear()
+    _file_memo.clear()
 
 
 def module_files(module: str, source_file: str | os.PathLike | None = None) -> list[Path]:
@@ -140,12 +206,13 @@ def module_files(module: str, source_file: str | os.PathLike | None = None) -> l
         stack += [(p, r) for p in parents if p.is_file()]
         for name in imports_of(f, r):
             for rr in roots:
-                g = module_file(name, rr)
+                g = _resolved_module_file(name, rr)
                 if g is not None:
-                    stack.append((g.resolve(), rr))
+                    stack.append((g, rr))
                     break
     out = sorted(seen)
     _closure_memo[memo_key] = out
+    save_imports_memo()
     return out
 
 

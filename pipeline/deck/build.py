@@ -300,12 +300,11 @@ def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir
         raise DeckError(f"rendered images are missing (was figures/{preset.key} removed during the build?): "
                         + ", ".join(missing[:5]))
     manifest = Manifest(paths().figures / preset.key / "manifest.json")
-    damaged = sorted({str(p) for spec in still for k in range(spec.steps)
-                      for p in manifest.damaged(Manifest.image_id(spec.id, k))})
+    damaged = damaged_pngs(manifest, [Manifest.image_id(spec.id, k) for spec in still for k in range(spec.steps)])
     if animated:
         anim_manifest = Manifest(paths().figures / anim.key / "manifest.json")
-        damaged += sorted({str(p) for spec in animated for k in spec.frame_indices(anim.max_frames)
-                           for p in anim_manifest.damaged(Manifest.frame_id(spec.id, k))})
+        damaged += damaged_pngs(anim_manifest, [Manifest.frame_id(spec.id, k) for spec in animated
+                                                for k in spec.frame_indices(anim.max_frames)])
     if damaged:
         raise DeckError("rendered images differ from the size and hash their build recorded (edited or damaged; "
                         "rebuild them with --force): " + ", ".join(damaged[:5]))
@@ -376,6 +375,51 @@ def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir
     result.timings = timings
     log(result.summary())
     return result
+
+
+VERIFIED = paths().figures / ".deck-cache" / "verified.json"
+
+
+def damaged_pngs(manifest: Manifest, image_ids: list[str]) -> list[str]:
+    """The PNGs of `image_ids` (what the deck shows; not the EXRs) missing or unlike the size and SHA-256
+    their build recorded.  A file whose size and mtime are those it had when it last matched is not
+    hashed again (figures/.deck-cache/verified.json): a text-only rebuild of the final deck would
+    otherwise hash every image."""
+    import json
+
+    from pipeline.cache import file_check
+    from pipeline.files import atomic_write_text
+
+    try:
+        seen = json.loads(VERIFIED.read_text())
+    except (OSError, ValueError):
+        seen = {}
+    bad, changed = [], False
+    for image_id in image_ids:
+        e = manifest.entries.get(image_id) or {}
+        rel, want = e.get("files", {}).get("png"), e.get("checks", {}).get("png")
+        f = manifest.path.parent / rel if rel else None
+        try:
+            st = f.stat() if f is not None else None
+        except OSError:
+            st = None
+        if st is None or want is None:
+            bad.append(str(f or image_id))
+            continue
+        stamp = [st.st_size, st.st_mtime_ns, want.get("sha256")]
+        if seen.get(str(f)) == stamp:
+            continue
+        if file_check(f) != want:
+            bad.append(str(f))
+            continue
+        seen[str(f)] = stamp
+        changed = True
+    if changed:
+        try:
+            atomic_write_text(VERIFIED, json.dumps(seen))
+        except OSError:
+            pass
+    return sorted(bad)
 
 
 def animation_files(spec, preset) -> dict[str, Path]:

@@ -22,10 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.files import atomic_write_text
-from pipeline.geometry.export import export as export_meshes
-from pipeline.geometry.shape import flatten
 from pipeline.palette import linear_to_srgb, to_hex
-from pipeline.render.scene import ENV_RADIANCE, FLOOR_GAP, FLOOR_MIN_ALBEDO, FLOOR_RADIUS, key_light
+
+# The geometry and the studio (trimesh, scipy) are imported where a scene is exported, not here:
+# the deck imports this module for EXPORT_VERSION on every build, text-only rebuilds included.
 
 #: Bump when the files written change, so caches keyed on it (the deck's GLB cache) re-export.
 EXPORT_VERSION = 1
@@ -70,6 +70,8 @@ def scene_description(stage, aspect: float = ASPECT, width: int = 1920) -> dict:
     >>> round(d["camera"]["fov_x"], 3), len(d["materials"])
     (30.0, 1)
     """
+    from pipeline.render.scene import ENV_RADIANCE, FLOOR_GAP, FLOOR_MIN_ALBEDO, FLOOR_RADIUS, key_light
+
     height = max(1, round(width / aspect))
     cam = stage.placed_camera(aspect)
     c, r, lo, hi = _bounds_sphere(stage)
@@ -77,7 +79,7 @@ def scene_description(stage, aspect: float = ASPECT, width: int = 1920) -> dict:
     fov_x = float(cam.fov)
     fov_y = math.degrees(2 * math.atan(math.tan(math.radians(fov_x) / 2) / aspect))
     materials = []
-    for i, s in enumerate(flatten(stage.objects)):
+    for i, s in enumerate(stage.objects):  # a Stage holds its shapes flattened, in the GLB's order
         m = s.look
         materials.append({
             "node": f"{i:03d}_{s.name or 'shape'}", "name": s.name, "kind": m.kind,
@@ -127,6 +129,8 @@ def export_stage(stage, out_dir, name: str = "scene", aspect: float = ASPECT) ->
     (Path, Path)
         The GLB and the JSON written.
     """
+    from pipeline.geometry.export import export as export_meshes
+
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     desc = scene_description(stage, aspect)

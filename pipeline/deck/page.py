@@ -16,7 +16,6 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
-from pipeline.deck.mathml import MathError, to_mathml
 from pipeline.deck.slides import Equation, FigureRef, ListBlock, Paragraph, Problem, Quote, Slide, Text
 
 ASSETS = Path(__file__).resolve().parent / "assets"
@@ -236,8 +235,12 @@ class _Renderer:
 
     def math(self, latex: str, display: bool, line: int, shown: str) -> str:
         try:
-            mathml = to_mathml(latex, display)
-        except MathError as exc:
+            mathml = converted(latex, display)
+        except ValueError as exc:  # MathError (a ValueError); the converter is imported only on a miss
+            from pipeline.deck.mathml import MathError
+
+            if not isinstance(exc, MathError):
+                raise
             self.problem(line, shown, f"LaTeX does not convert: {exc}")
             return '<span class="math-error"></span>'
         self.stats.equations += 1
@@ -364,6 +367,61 @@ class _Renderer:
                 body += f'<div class="figs">{fig_html}</div>'
         head = f"<header><h2>{self.inline(s.title)}</h2></header>"
         return f'{head}<div class="body">{body}</div>', steps, layout
+
+
+_MATH_MEMO: dict = {}
+
+
+def _math_memo_path() -> Path:
+    """figures/.deck-cache/mathml-<key>.json, the key a hash of the converter (mathml.py and latex2mathml's files)."""
+    import hashlib
+
+    from pipeline.config import paths
+
+    h = hashlib.sha256((Path(__file__).parent / "mathml.py").read_bytes())
+    spec = importlib.util.find_spec("latex2mathml")
+    if spec and spec.origin:
+        for f in sorted(Path(spec.origin).parent.glob("*.py")):
+            h.update(f.read_bytes())
+    return paths().figures / ".deck-cache" / f"mathml-{h.hexdigest()[:16]}.json"
+
+
+def converted(latex: str, display: bool) -> str:
+    """`mathml.to_mathml`, remembered across builds (a text-only rebuild converts only the formulas that
+    changed, and does not import the converter when none did); formulas that fail are not remembered."""
+    import json
+
+    if not _MATH_MEMO:
+        path = _math_memo_path()
+        _MATH_MEMO["#path"] = path
+        try:
+            _MATH_MEMO.update(json.loads(path.read_text(encoding="utf-8")))
+        except (OSError, ValueError):
+            pass
+    key = f"{int(bool(display))}|{latex}"
+    hit = _MATH_MEMO.get(key)
+    if isinstance(hit, str):
+        return hit
+    from pipeline.deck.mathml import to_mathml
+
+    out = _MATH_MEMO[key] = to_mathml(latex, display)
+    _MATH_MEMO["#dirty"] = True
+    return out
+
+
+def save_math_memo() -> None:
+    import json
+
+    from pipeline.files import atomic_write_text
+
+    if not _MATH_MEMO.pop("#dirty", False):
+        return
+    path = _MATH_MEMO["#path"]
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(path, json.dumps({k: v for k, v in _MATH_MEMO.items() if not k.startswith("#")}))
+    except OSError:
+        pass
 
 
 def split_display(latex: str) -> list[str]:
@@ -504,6 +562,7 @@ def render_page(parts, resolve, preset: str = "", generator: str = "") -> tuple[
         sections.append(f'<section class="slide {cls}" id="slide-{n}" data-n="{n}" data-steps="{steps}" '
                         f'data-part="{s.part}" data-src="{src}" style="{style}">{inner}{footer}{notes}</section>')
     stats.slides = total
+    save_math_memo()
     title = html.escape(DECK_TITLE)
     meta = (f'<meta name="deck:slides" content="{total}"><meta name="deck:equations" content="{stats.equations}">'
             f'<meta name="deck:images" content="{stats.images}"><meta name="deck:videos" content="{stats.videos}">'

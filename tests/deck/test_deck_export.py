@@ -42,7 +42,8 @@ def test_glb_and_json_describe_the_same_scene(tmp_path):
         np.testing.assert_allclose(np.asarray(got.vertices), np.asarray(s.mesh.vertices), atol=1e-6)
         assert desc["materials"][i]["kind"] == s.look.kind and desc["materials"][i]["opacity"] == s.look.opacity
     assert desc["labels"][0]["text"] == r"$\hat{\mathbf{T}}$" and desc["labels"][0]["at"] == [1.0, 0.0, 0.0]
-    assert desc["floor"]["enabled"] and desc["floor"]["centre"][2] < np.min([s.mesh.bounds[0][2] for s in stage.objects])
+    lowest = np.min([s.mesh.bounds[0][2] for s in stage.objects])
+    assert desc["floor"]["enabled"] and desc["floor"]["centre"][2] < lowest
 
 
 def test_camera_is_the_placed_camera_and_its_vertical_fov_frames_the_image(tmp_path):
