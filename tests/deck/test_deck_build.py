@@ -107,3 +107,29 @@ def test_the_real_slides_are_valid():
     assert prep.stats.equations > 200
     part1 = {f.fig_id for s in prep.part_files[0].slides for f in s.figures}
     assert {"part1/frames_2d", "part1/belt_trick", "part1/euler_axis", "part1/quaternion_sign"} <= part1
+
+
+def test_damaged_pngs_sees_an_edit_even_after_a_file_was_verified(tmp_path, monkeypatch):
+    """The deck re-hashes a PNG only when its size or mtime changed since it last matched; an edit
+    (same size, new bytes) changes the mtime and is caught, and so is a missing file."""
+    import os
+
+    from pipeline.cache import Manifest
+    from pipeline.deck import build
+
+    monkeypatch.setattr(build, "VERIFIED", tmp_path / "verified.json")
+    m = Manifest(tmp_path / "ci" / "manifest.json")
+    png = tmp_path / "ci" / "part1" / "x" / "step1.png"
+    png.parent.mkdir(parents=True)
+    png.write_bytes(b"\x89PNG one")
+    m.record("part1/x#1", {"files": {"png": "part1/x/step1.png"}, "key": "k"})
+    assert build.damaged_pngs(m, ["part1/x#1"]) == []
+    assert (tmp_path / "verified.json").is_file()
+    assert build.damaged_pngs(m, ["part1/x#1"]) == []  # from the memo
+    st = png.stat()
+    png.write_bytes(b"\x89PNG two")  # same size, other bytes
+    os.utime(png, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000))
+    assert build.damaged_pngs(m, ["part1/x#1"]) == [str(png)]
+    png.unlink()
+    assert build.damaged_pngs(m, ["part1/x#1"]) == [str(png)]
+    assert build.damaged_pngs(m, ["part1/unknown#1"]) == ["part1/unknown#1"]
