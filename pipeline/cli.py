@@ -365,6 +365,8 @@ def _export(args) -> int:
         print(f"error: the output {out} exists and is not a folder", file=sys.stderr)
         return 2
     name = spec.id.rsplit("/", 1)[1]
+    what = f"frame {args.frame}" if args.frame is not None else f"step {args.step}"
+    print(f"building the scene of {spec.id} {what} ...", file=sys.stderr)
     try:
         if args.frame is not None:
             stage = spec.frame_stage(args.frame)  # checks the figure is animated and the frame exists
