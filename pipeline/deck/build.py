@@ -323,9 +323,13 @@ def build_deck(quality: str = "final", out: Path | str | None = None, slides_dir
                         continue
                     for k in f.steps or range(1, spec.steps + 1):
                         rel = f"models/{f.fig_id}/step{k}.js"
-                        if rel not in links:
+                        if rel in links:
+                            continue
+                        try:
                             links[rel], new = cached_model(spec, k - 1, preset, manifest)
                             exported += new
+                        except Exception as exc:  # a 3D view is a bonus: the deck is built without it
+                            log(f"warning: no 3D view for {f.fig_id} step {k}: {type(exc).__name__}: {exc}")
         timings["models"] = time.perf_counter() - tp
     encoded = anim_encoded
     if videos:
