@@ -134,7 +134,7 @@
         });
         scene.add(gltf.scene);
         // the studio: a uniform environment (hemisphere, for shape) and the key soft box (a shadowing sun)
-        var hemi = new T.HemisphereLight(0xffffff, 0xc8c4bc, 0.85 * LIGHT);
+        var hemi = new T.HemisphereLight(0xffffff, 0xc8c4bc, 1.6 * LIGHT);  // brighter than 0.85: no path-traced bounce
         hemi.position.set(0, 0, 1);  // the sky is +z (three's default is +y)
         scene.add(hemi);
         var k = S.lights.key, sun = new T.DirectionalLight(0xffffff, 1.7 * LIGHT);
