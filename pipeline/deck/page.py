@@ -16,7 +16,6 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
-from pipeline.deck.mathml import MathError, to_mathml
 from pipeline.deck.slides import Equation, FigureRef, ListBlock, Paragraph, Problem, Quote, Slide, Text
 
 ASSETS = Path(__file__).resolve().parent / "assets"
@@ -159,6 +158,8 @@ class FigureView:
     aspect: float
     title: str
     video: str | None = None
+    animation: list[float] | None = None  # an animation: `steps` is its filmstrip, these their t in [0, 1]
+    models: list[str] | None = None  # the 3D view of each step (models/<id>/stepK.js), when the deck has them
 
 
 @dataclass
@@ -167,6 +168,7 @@ class PageStats:
     equations: int = 0
     images: int = 0
     videos: int = 0
+    models: int = 0  # 3D views (one per figure step)
     notes: int = 0  # slides with speaker notes
     handout_pages: int = 0  # pages of the handout PDF (index.html?handout): one per step of every slide
     problems: list[Problem] = field(default_factory=list)
@@ -233,8 +235,12 @@ class _Renderer:
 
     def math(self, latex: str, display: bool, line: int, shown: str) -> str:
         try:
-            mathml = to_mathml(latex, display)
-        except MathError as exc:
+            mathml = converted(latex, display)
+        except ValueError as exc:  # MathError (a ValueError); the converter is imported only on a miss
+            from pipeline.deck.mathml import MathError
+
+            if not isinstance(exc, MathError):
+                raise
             self.problem(line, shown, f"LaTeX does not convert: {exc}")
             return '<span class="math-error"></span>'
         self.stats.equations += 1
@@ -280,7 +286,25 @@ class _Renderer:
         alt = html.escape(f.caption.text or view.title)
         n = len(view.steps)
         frames = []
-        if view.video:
+        controls = ('<div class="vctl"><button type="button" class="vplay" aria-label="Pause" '
+                    'title="Pause / play (k)"></button><input class="vseek" type="range" min="0" max="1000" '
+                    'step="1" value="0" aria-label="Position in the video"><span class="vtime">0:00</span>'
+                    '<button type="button" class="vzoom" aria-label="Enlarge" title="Enlarge (z)"></button></div>')
+        kind = ""
+        if view.animation is not None:
+            # the video, its first frame as the poster; printed: a filmstrip of a few frames
+            self.stats.videos += 1
+            self.stats.images += n
+            kind = " anim"
+            frames.append(f'<video src="{_url(view.video)}" poster="{_url(view.steps[0])}" muted loop playsinline '
+                          f'preload="auto" aria-label="{alt}"></video>')
+            cells = "".join(f'<div><img src="{_url(src)}" alt="{alt} (t = {t:.2f})" decoding="async">'
+                            f'<span>t = {t:.2f}</span></div>'
+                            for src, t in zip(view.steps, view.animation, strict=True))
+            frames.append(f'<div class="strip" data-cells="{n}">{cells}</div>')
+            steps_attr = 1
+            dots = controls
+        elif view.video:
             self.stats.videos += 1
             self.stats.images += 1
             last = view.steps[-1]
@@ -288,10 +312,7 @@ class _Renderer:
                           f'preload="auto" aria-label="{alt}"></video>')
             frames.append(f'<img class="poster" src="{_url(last)}" alt="{alt}">')
             steps_attr = 1
-            dots = ('<div class="vctl"><button type="button" class="vplay" aria-label="Pause" title="Pause / play (k)">'
-                    '</button><input class="vseek" type="range" min="0" max="1000" step="1" value="0" '
-                    'aria-label="Position in the video"><span class="vtime">0:00</span>'
-                    '<button type="button" class="vzoom" aria-label="Enlarge" title="Enlarge (z)"></button></div>')
+            dots = controls
         else:
             for k, src in enumerate(view.steps):
                 cls = "step" + (" on" if k == 0 else "") + (" last" if k == n - 1 else "")
@@ -299,8 +320,14 @@ class _Renderer:
             self.stats.images += n
             steps_attr = n
             dots = f'<div class="dots">{"<i></i>" * n}</div>' if n > 1 else ""
+        models = ""
+        if view.models and not view.video:
+            self.stats.models += len(view.models)
+            models = f' data-models="{_url("|".join(view.models))}"'
+            frames.append('<button type="button" class="v3d" title="Turn it in 3D (3)" '
+                          'aria-label="3D view">3D</button>')
         caption = f"<figcaption>{cap}</figcaption>" if cap else ""
-        return (f'<figure class="fig" data-figure="{html.escape(f.fig_id)}" data-steps="{steps_attr}" '
+        return (f'<figure class="fig{kind}" data-figure="{html.escape(f.fig_id)}" data-steps="{steps_attr}"{models} '
                 f'title="Click to enlarge">'
                 f'<div class="box"><div class="frames" data-aspect="{view.aspect:.5f}">{"".join(frames)}</div></div>'
                 f"{caption}{dots}</figure>")
@@ -315,9 +342,9 @@ class _Renderer:
         fig_html = "".join(self.figure(f) for f in figs)
         steps = 1
         for f in figs:
-            if not f.video:
-                view = self.resolve(f)
-                steps = max(steps, len(view.steps) if view else 1)
+            view = self.resolve(f)
+            if view is not None and not view.video:
+                steps = max(steps, len(view.steps))
         if layout == "stack":
             parts, run = [], []  # source order: text runs and the figure row where the figures are
             placed = False
@@ -340,6 +367,61 @@ class _Renderer:
                 body += f'<div class="figs">{fig_html}</div>'
         head = f"<header><h2>{self.inline(s.title)}</h2></header>"
         return f'{head}<div class="body">{body}</div>', steps, layout
+
+
+_MATH_MEMO: dict = {}
+
+
+def _math_memo_path() -> Path:
+    """figures/.deck-cache/mathml-<key>.json, the key a hash of the converter (mathml.py and latex2mathml's files)."""
+    import hashlib
+
+    from pipeline.config import paths
+
+    h = hashlib.sha256((Path(__file__).parent / "mathml.py").read_bytes())
+    spec = importlib.util.find_spec("latex2mathml")
+    if spec and spec.origin:
+        for f in sorted(Path(spec.origin).parent.glob("*.py")):
+            h.update(f.read_bytes())
+    return paths().figures / ".deck-cache" / f"mathml-{h.hexdigest()[:16]}.json"
+
+
+def converted(latex: str, display: bool) -> str:
+    """`mathml.to_mathml`, remembered across builds (a text-only rebuild converts only the formulas that
+    changed, and does not import the converter when none did); formulas that fail are not remembered."""
+    import json
+
+    if not _MATH_MEMO:
+        path = _math_memo_path()
+        _MATH_MEMO["#path"] = path
+        try:
+            _MATH_MEMO.update(json.loads(path.read_text(encoding="utf-8")))
+        except (OSError, ValueError):
+            pass
+    key = f"{int(bool(display))}|{latex}"
+    hit = _MATH_MEMO.get(key)
+    if isinstance(hit, str):
+        return hit
+    from pipeline.deck.mathml import to_mathml
+
+    out = _MATH_MEMO[key] = to_mathml(latex, display)
+    _MATH_MEMO["#dirty"] = True
+    return out
+
+
+def save_math_memo() -> None:
+    import json
+
+    from pipeline.files import atomic_write_text
+
+    if not _MATH_MEMO.pop("#dirty", False):
+        return
+    path = _MATH_MEMO["#path"]
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(path, json.dumps({k: v for k, v in _MATH_MEMO.items() if not k.startswith("#")}))
+    except OSError:
+        pass
 
 
 def split_display(latex: str) -> list[str]:
@@ -436,7 +518,7 @@ def _face(family: str, path: Path, weight: int) -> str:
             f'src:url(data:font/{path.suffix.lstrip(".").lower()};base64,{data}) format("{fmt}");}}')
 
 
-@lru_cache(maxsize=1)
+@lru_cache(maxsize=8)
 def _asset(name: str) -> str:
     return (ASSETS / name).read_text(encoding="utf-8")
 
@@ -480,11 +562,12 @@ def render_page(parts, resolve, preset: str = "", generator: str = "") -> tuple[
         sections.append(f'<section class="slide {cls}" id="slide-{n}" data-n="{n}" data-steps="{steps}" '
                         f'data-part="{s.part}" data-src="{src}" style="{style}">{inner}{footer}{notes}</section>')
     stats.slides = total
+    save_math_memo()
     title = html.escape(DECK_TITLE)
     meta = (f'<meta name="deck:slides" content="{total}"><meta name="deck:equations" content="{stats.equations}">'
             f'<meta name="deck:images" content="{stats.images}"><meta name="deck:videos" content="{stats.videos}">'
             f'<meta name="deck:preset" content="{html.escape(preset)}">'
-            f'<meta name="deck:notes" content="{stats.notes}">'
+            f'<meta name="deck:notes" content="{stats.notes}"><meta name="deck:models" content="{stats.models}">'
             f'<meta name="deck:handout-pages" content="{stats.handout_pages}">')
     page = (
         '<!doctype html>\n<html lang="en"><head><meta charset="utf-8">'
@@ -492,7 +575,7 @@ def render_page(parts, resolve, preset: str = "", generator: str = "") -> tuple[
         f'<meta name="generator" content="{html.escape(generator)}">{meta}'
         f"<title>{title}</title>\n<style>\n{font_css()}\n{_asset('deck.css')}</style></head>\n"
         f'<body><main id="stage">\n' + "\n".join(sections) + "\n</main>\n"
-        f"<script>\n{_asset('deck.js')}</script>\n</body></html>\n"
+        f"<script>\n{_asset('deck.js')}</script>\n<script>\n{_asset('view3d.js')}</script>\n</body></html>\n"
     )
     return page, stats
 
