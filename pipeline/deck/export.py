@@ -32,13 +32,6 @@ EXPORT_VERSION = 1
 ASPECT = 16 / 9
 
 
-def _bounds_sphere(stage) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
-    """(centre, radius, lo, hi) of the stage's bounds, as the studio places its lights and floor from
-    them (pipeline/render/scene.py; tests/deck/test_deck_export.py checks the key light is the render's)."""
-    lo, hi = (np.asarray(b, dtype=np.float64) for b in stage.bounds())
-    return (lo + hi) / 2, max(float(np.linalg.norm(hi - lo)) / 2, 1e-3), lo, hi
-
-
 def _floats(v) -> list[float]:
     return [round(float(x), 6) for x in np.asarray(v, dtype=np.float64).ravel()]
 
@@ -70,12 +63,13 @@ def scene_description(stage, aspect: float = ASPECT, width: int = 1920) -> dict:
     >>> round(d["camera"]["fov_x"], 3), len(d["materials"])
     (30.0, 1)
     """
-    from pipeline.render.scene import ENV_RADIANCE, FLOOR_GAP, FLOOR_MIN_ALBEDO, FLOOR_RADIUS, key_light
+    from pipeline.render.scene import ENV_RADIANCE, FLOOR_GAP, FLOOR_MIN_ALBEDO, FLOOR_RADIUS, studio_layout
 
     height = max(1, round(width / aspect))
     cam = stage.placed_camera(aspect)
-    c, r, lo, hi = _bounds_sphere(stage)
-    key = key_light(cam, c, r, width, height)
+    studio = studio_layout(stage, cam, width, height)  # the render's own studio (docs/design.md §5)
+    c, r, key = studio["centre"], studio["radius"], studio["key"]
+    lo, hi = (np.asarray(b, dtype=np.float64) for b in stage.studio_box())
     fov_x = float(cam.fov)
     fov_y = math.degrees(2 * math.atan(math.tan(math.radians(fov_x) / 2) / aspect))
     materials = []

@@ -61,15 +61,25 @@ def test_camera_is_the_placed_camera_and_its_vertical_fov_frames_the_image(tmp_p
     assert abs(v - 0.0) < 1e-3 and abs(u - 960) < 1e-6
 
 
-def test_key_light_is_the_renderers(tmp_path):
-    from pipeline.render.scene import _bounds_sphere, key_light
+@pytest.mark.parametrize("boxed", [False, True])
+def test_key_light_is_the_renderers(boxed):
+    """The exported key soft box is the one in the Mitsuba scene the render loads (also with a studio box)."""
+    from dataclasses import replace
 
+    from pipeline.presets import get_preset
+    from pipeline.render.scene import studio_dict
+    from pipeline.render.variant import select_variant
+
+    select_variant()
     stage = small_stage()
+    if boxed:
+        lo, hi = stage.bounds()
+        stage = replace(stage, studio_bounds=(lo - 2.0, hi + 0.5))
     desc = scene_description(stage, 16 / 9)
-    c, r, _, _ = _bounds_sphere(stage)
-    key = key_light(stage.placed_camera(16 / 9), c, r, 1920, 1080)
-    np.testing.assert_allclose(desc["lights"]["key"]["position"], key["position"], atol=1e-5)
-    assert desc["lights"]["key"]["side"] == pytest.approx(key["side"], abs=1e-5)
+    studio = studio_dict(stage, stage.placed_camera(16 / 9), get_preset("ci").override(width=1920, height=1080))
+    m = np.array(studio["key"]["to_world"].matrix)
+    np.testing.assert_allclose(desc["lights"]["key"]["position"], m[:3, 3], atol=1e-4)
+    assert desc["lights"]["key"]["side"] == pytest.approx(2 * np.linalg.norm(m[:3, 0]), abs=1e-4)
 
 
 def run_cli(*args):
