@@ -9,6 +9,7 @@ count, reduced to a stub of length `STUB` (hidden under a marker) before it star
 import numpy as np
 import trimesh
 
+from pipeline.checks import positive
 from pipeline.geometry.glyphs import arrow
 from pipeline.geometry.shape import Shape
 from pipeline.geometry.tubes import curve_tube
@@ -63,3 +64,51 @@ def growing_segment(curve, lo, hi, value, *, samples=48):
     end = min(max(float(value), u_stub), hi)
     return curve(np.linspace(lo, end, samples))
 
+
+
+def bead_path(centres, radius: float, *, colours=None, material="north", subdivisions: int = 1, name="beads"):
+    """A path drawn as overlapping beads: one Shape of len(centres) icospheres, one per point.
+
+    Unlike a tube it needs no tangent, so it draws cusps, retraced stretches and jumps (a path on S³
+    crossing from one ball to the other) with the same mesh at every frame: its vertex count
+    depends on len(centres) only.  Beads closer than `radius` read as a tube.
+
+    Parameters
+    ----------
+    centres : (n, 3) array_like
+        Bead centres, n >= 1.
+    radius : float
+        Bead radius, > 0.
+    colours : (n, 3) array_like, optional
+        Linear RGB per bead (e.g. ``hemisphere_colours``); None keeps the material's colour.
+    material, name : as for ``marker``.
+    subdivisions : int
+        Icosphere subdivisions (1: 42 vertices a bead).
+
+    Returns
+    -------
+    Shape
+
+    Examples
+    --------
+    >>> s = bead_path(np.zeros((5, 3)), 0.1)
+    >>> s.mesh.vertices.shape
+    (210, 3)
+    """
+    c = np.asarray(centres, dtype=float)
+    if c.ndim != 2 or c.shape[1] != 3 or len(c) < 1 or not np.isfinite(c).all():
+        raise ValueError(f"centres must be finite points of shape (n, 3) with n >= 1, got {c.shape}")
+    radius = positive(radius, "radius")
+    ico = trimesh.creation.icosphere(subdivisions=int(subdivisions), radius=1.0)
+    unit = np.asarray(ico.vertices) / np.linalg.norm(ico.vertices, axis=1, keepdims=True)
+    m = len(unit)
+    verts = (c[:, None, :] + radius * unit[None]).reshape(-1, 3)
+    faces = (np.asarray(ico.faces)[None] + m * np.arange(len(c))[:, None, None]).reshape(-1, 3)
+    vc = None
+    if colours is not None:
+        col = np.asarray(colours, dtype=float)
+        if col.shape != c.shape:
+            raise ValueError(f"colours must have shape {c.shape} (one linear RGB per bead), got {col.shape}")
+        vc = np.repeat(col, m, axis=0)
+    mesh = trimesh.Trimesh(verts, faces, process=False, validate=False)
+    return Shape(mesh, material, np.tile(unit, (len(c), 1)), vc, name)
