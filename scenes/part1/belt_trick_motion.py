@@ -111,7 +111,7 @@ def _caption(t, s):
         return "Twist curls into a loop by the right plate"
     if s < 0.7:
         return "The loop swings over the plate, front to back"
-    return "4π: flat, path back near q = 1; 2π: still ends at −1"
+    return "4π: flat again, its path retracts to q = 1; 2π: ends at −1"
 
 
 def _stage(t):
