@@ -1,46 +1,75 @@
-"""Two rotations in turn equal the single rotation of their quaternion product Q = q₂ * q₁."""
+"""Two rotations in turn equal the single rotation of their quaternion product q = q₂ q₁.
+
+Three panels side by side on screen: q₁ turns the identity by θ₁ about x̂; q₂ then turns that frame
+by θ₂ about the fixed ẑ; the product q₂ q₁ turns the identity straight to the same frame by θ about
+n̂ (docs/design.md §2: v -> q v q̄, so q₂ q₁ applies q₁ first).  The angles (60° then 120°) are
+chosen so that no axis of the product frame lies along an identity axis (the 90°/90° example
+permutes the axes and hides the identity under the result), and the camera so that every arc and
+labelled arrow reads (tests/scenes/test_part1.py measures it).
+"""
 
 import numpy as np
 
-from pipeline.scene import Camera, Label, Stage, angle_arc, arc_midpoint, arrow, figure, quaternion, triad
+from pipeline.scene import Camera, Label, Stage, angle_arc, arrow, figure, quaternion, triad
 
-Q1 = quaternion.from_axis_angle([1.0, 0.0, 0.0], np.pi / 2)  # 90° about x
-Q2 = quaternion.from_axis_angle([0.0, 0.0, 1.0], np.pi / 2)  # then 90° about z
-PANELS = np.array([[-2.6, 0.0, 0.0], [0.0, 0.0, 0.0], [2.6, 0.0, 0.0]])
+from ._view import screen_right
+
+X_HAT, Z_HAT = np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])
+THETA1, THETA2 = np.radians(60.0), np.radians(120.0)
+Q1 = quaternion.from_axis_angle(X_HAT, THETA1)  # θ₁ = 60° about x̂
+Q2 = quaternion.from_axis_angle(Z_HAT, THETA2)  # then θ₂ = 120° about ẑ
+AZIMUTH, ELEVATION = -30.0, 40.0
+PANELS = np.outer([-2.7, 0.0, 2.7], screen_right(AZIMUTH))
+LENGTH = 0.9  # frame arrows
+ARC_LIFT, ARC_RADIUS = 0.3, 0.42  # each arc: centred this far up its axis, this wide
+
+
+def product():
+    """q = q₂ q₁ and its (axis n̂, angle θ)."""
+    q = quaternion.multiply(Q2, Q1)
+    axis, angle = quaternion.to_axis_angle(q)
+    return q, axis, angle
 
 
 def frames():
-    """(after q1, after q2 applied to that, the single rotation Q) as 3x3 frames."""
+    """(after q₁, after q₂ applied to that, the single rotation q₂ q₁) as 3x3 frames."""
     in_turn = quaternion.to_matrix(Q2) @ quaternion.to_matrix(Q1)
-    product = quaternion.to_matrix(quaternion.multiply(Q2, Q1))
-    return quaternion.to_matrix(Q1), in_turn, product
+    return quaternion.to_matrix(Q1), in_turn, quaternion.to_matrix(product()[0])
 
 
-def _perp(n):
-    v = np.cross(n, [0.3, 0.5, 0.8])
-    return v / np.linalg.norm(v)
-
-
-@figure("part1/composition", title="Composition: R(q₂) R(q₁) = R(q₂ * q₁)")
-def composition():
+def panels():
+    """Per panel: (origin, frame before, frame after, axis, angle, arc start, axis name, angle name)."""
     f1, f12, fq = frames()
-    axis_q, theta_q = quaternion.to_axis_angle(quaternion.multiply(Q2, Q1))
+    _, n, theta = product()
+    return [
+        (PANELS[0], np.eye(3), f1, X_HAT, THETA1, np.eye(3)[1], r"\hat{\mathbf{x}}", r"\theta_1"),
+        (PANELS[1], f1, f12, Z_HAT, THETA2, f1[:, 0], r"\hat{\mathbf{z}}", r"\theta_2"),
+        (PANELS[2], np.eye(3), fq, n, theta, np.eye(3)[0], r"\hat{\mathbf{n}}", r"\theta"),
+    ]
+
+
+@figure("part1/composition", title="Composition: R(q₂) R(q₁) = R(q₂ q₁)")
+def composition():
     objects, labels = [], []
-    product_text = rf"$Q=q_2*q_1$: {np.degrees(theta_q):.0f}° about $\hat{{\mathbf{{n}}}}$"
-    steps = [(PANELS[0], np.eye(3), f1, np.array([1.0, 0, 0]), np.pi / 2, r"$q_1$: 90° about $\hat{\mathbf{x}}$"),
-             (PANELS[1], f1, f12, np.array([0, 0, 1.0]), np.pi / 2, r"then $q_2$: 90° about $\hat{\mathbf{z}}$"),
-             (PANELS[2], np.eye(3), fq, axis_q, theta_q, product_text)]
-    for origin, before, after, axis, angle, text in steps:
-        start = _perp(axis)
+    heads = (r"$q_1$: $\theta_1=60^\circ$ about $\hat{\mathbf{x}}$",
+             r"then $q_2$: $\theta_2=120^\circ$ about $\hat{\mathbf{z}}$",
+             rf"$q=q_2q_1$: $\theta={np.degrees(product()[2]):.0f}^\circ$ about $\hat{{\mathbf{{n}}}}$")
+    for (origin, before, after, axis, angle, start, axis_name, angle_name), head in zip(panels(), heads, strict=True):
+        arc = angle_arc(axis, angle, radius=ARC_RADIUS, start=start, center=origin + ARC_LIFT * axis,
+                        tube_radius=0.016)
         objects += [
-            triad(before, origin=origin, length=0.9, style="ghost", radius=0.02),
-            triad(after, origin=origin, length=0.9),
-            arrow(origin - 0.9 * axis, origin + 1.3 * axis, radius=0.018, material="axis"),
-            angle_arc(axis, angle, radius=0.4, start=start, center=origin + 0.25 * axis),
+            triad(before, origin=origin, length=LENGTH, style="ghost", radius=0.022),
+            triad(after, origin=origin, length=LENGTH),
+            arrow(origin - 0.7 * axis, origin + 1.35 * axis, radius=0.018, material="axis"),
+            arc,
         ]
-        labels += [Label(text, at=origin + (0, 0, -1.25), size=0.85),
-                   Label(r"$\theta$", at=arc_midpoint(axis, angle, radius=0.58, start=start,
-                                                      center=origin + 0.25 * axis), colour="angle", size=0.8)]
+        labels += [Label(head, at=origin + (0, 0, -1.45), size=0.8),
+                   Label(rf"${axis_name}$", at=origin + 1.55 * axis, colour="axis", size=0.9),
+                   Label(rf"${angle_name}$", at=arc.label_at(0.22), colour="angle", size=0.9)]
+    _, n, _ = product()
+    labels.append(Label(rf"$\hat{{\mathbf{{n}}}}=({n[0]:.2f},\ {n[1]:.2f},\ {n[2]:.2f})$",
+                        at=PANELS[2] + (0, 0, -1.8), colour="axis", size=0.7))
+    labels.append(Label("=", at=(PANELS[1] + PANELS[2]) / 2 + (0, 0, 0.2), size=1.8))
     return Stage(objects=objects, labels=labels,
-                 camera=Camera.looking_at(target=(0, 0, 0.05), azimuth=-70, elevation=20, fov=16),
-                 caption="the middle and right frames agree: quaternion multiplication composes rotations")
+                 camera=Camera.looking_at(target=(0, 0, 0.05), azimuth=AZIMUTH, elevation=ELEVATION, fov=16),
+                 caption="grey: the frame before each turn; the middle and right frames are the same frame")

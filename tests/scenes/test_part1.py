@@ -310,8 +310,45 @@ def test_composition_in_turn_equals_the_product():
     np.testing.assert_allclose(in_turn, product, atol=1e-14)
     stage = REG.figures["part1/composition"].stage(0)
     for col, mat in enumerate("TNB"):
-        assert has_arrow(stage, m.PANELS[1], m.PANELS[1] + 0.9 * in_turn[:, col], mat)
-        assert has_arrow(stage, m.PANELS[2], m.PANELS[2] + 0.9 * product[:, col], mat)
+        assert has_arrow(stage, m.PANELS[1], m.PANELS[1] + m.LENGTH * in_turn[:, col], mat)
+        assert has_arrow(stage, m.PANELS[2], m.PANELS[2] + m.LENGTH * product[:, col], mat)
+
+
+def test_composition_axis_and_angle_are_scipys_and_every_turn_reads():
+    """q₂ q₁'s axis n̂ and angle θ are scipy's composition (R₂ * R₁: R₁ first); each panel's axis arrow,
+    arc and labels (θ₁, θ₂, θ; x̂, ẑ, n̂) are its own; no product axis hides under an identity axis; every
+    labelled arrow keeps >= 50% of its length on screen and every arc >= 40% of its area."""
+    from scipy.spatial.transform import Rotation
+
+    m = module("part1/composition")
+    r1, r2 = Rotation.from_rotvec(m.THETA1 * m.X_HAT), Rotation.from_rotvec(m.THETA2 * m.Z_HAT)
+    rotvec = (r2 * r1).as_rotvec()
+    _, axis, angle = m.product()
+    np.testing.assert_allclose(angle, np.linalg.norm(rotvec), atol=1e-12)
+    np.testing.assert_allclose(axis, rotvec / np.linalg.norm(rotvec), atol=1e-12)
+    np.testing.assert_allclose(m.frames()[2], (r2 * r1).as_matrix(), atol=1e-12)
+    stage, cam = placed("part1/composition")
+    texts = [lab.text for lab in stage.labels]
+    for name in (r"$\theta_1$", r"$\theta_2$", r"$\theta$", r"$\hat{\mathbf{x}}$", r"$\hat{\mathbf{z}}$",
+                 r"$\hat{\mathbf{n}}$"):
+        assert texts.count(name) == 1, name
+    assert any(f"{np.degrees(angle):.0f}" in t and "theta=" in t for t in texts)
+    arcs = [s for s in stage.objects if s.role == "arc"]
+    for (origin, before, after, ax, ang, start, *_), arc in zip(m.panels(), arcs, strict=True):
+        assert has_arrow(stage, origin - 0.7 * ax, origin + 1.35 * ax, "axis")
+        for col in before.T:  # the frame before the turn, in grey
+            assert has_arrow(stage, origin, origin + m.LENGTH * col, "ghost")
+        # the arc turns `start` by `ang` about `ax` (its last anchor point is the rotated start)
+        centre = origin + m.ARC_LIFT * ax
+        s = start - (start @ ax) * ax
+        tip = centre + m.ARC_RADIUS * Rotation.from_rotvec(ang * ax).apply(s / np.linalg.norm(s))
+        np.testing.assert_allclose(np.asarray(arc.anchor)[-1], tip, atol=1e-9)
+        assert arc_area_share(cam, ax, centre, start, ang) > 0.4
+        for col in after.T:
+            assert length_share(cam, origin, origin + m.LENGTH * col) > 0.5
+        assert length_share(cam, origin, origin + ax) > 0.5
+    cosines = np.abs(m.frames()[2].T @ np.eye(3))
+    assert cosines.max() < np.cos(np.radians(25)), "a product axis lies along an identity axis"
 
 
 def test_quaternion_sign_frames_agree():
