@@ -33,6 +33,8 @@ CIRCLE_C = np.array([-3.0, 0.0, 0.0])  # the (q0, q3) circle, in the xz plane fa
 FRAME_C = np.array([-0.6, 0.0, -0.35])
 NORTH_C, SOUTH_C = np.array([1.45, 0.0, 0.0]), np.array([3.75, 0.0, 0.0])
 R = 1.0
+FRAME_L = 1.0  # the middle frame's arrows
+ARC_LIFT = 0.3  # its θ arc, this far up ẑ: clear of the grey identity axes
 Z = np.array([0.0, 0.0, 1.0])
 CAMERA = Camera.looking_at(target=(0.4, 0.0, 0.0), azimuth=-90, elevation=35)
 
@@ -66,9 +68,9 @@ def _stage(step):
         angle_arc((0, -1, 0), theta / 2, radius=0.35, start=(1, 0, 0), center=CIRCLE_C, tube_radius=0.012),
         marker(p, radius=0.075, material="north" if north else "south"),
         # The frame R3(q): the 2D frame of (a, b) = (q0, q3) in the xy plane, ẑ kept.
-        triad(np.eye(3), origin=FRAME_C, style="ghost", length=0.85, radius=0.018),
-        triad(quaternion.to_matrix(q), origin=FRAME_C, length=0.85, radius=0.03),
-        angle_arc(Z, theta, radius=0.4, start=(1, 0, 0), center=FRAME_C + 0.05 * Z, tube_radius=0.012),
+        triad(np.eye(3), origin=FRAME_C, style="ghost", length=FRAME_L, radius=0.02),
+        triad(quaternion.to_matrix(q), origin=FRAME_C, length=FRAME_L, radius=0.034),
+        angle_arc(Z, theta, radius=0.42, start=(1, 0, 0), center=FRAME_C + ARC_LIFT * Z, tube_radius=0.014),
         ball_outline(NORTH_C, R, equator="north"),
         ball_outline(SOUTH_C, R, equator="south"),
         curve_tube(np.array([NORTH_C - R * Z, NORTH_C + R * Z]), radius=0.022, material="north"),
@@ -80,9 +82,9 @@ def _stage(step):
         Label(r"$q_3$", at=CIRCLE_C + (0.0, 0.0, 1.45), colour="grey", size=0.8),
         Label(r"$\theta/2$", at=CIRCLE_C + (0.45, 0.0, -0.2), colour="angle", size=0.8),  # under the arc's start
         Label(r"$(q_0,\,q_3)$", at=p + 0.35 * (p - CIRCLE_C) / R, colour="north" if north else "south"),
-        Label(r"$R_3(q)$ about $\hat{\mathbf{z}}$", at=FRAME_C + (0.0, 0.0, -0.55), size=0.8),
+        Label(r"$R_3(q)$ about $\hat{\mathbf{z}}$", at=FRAME_C + (0.0, 0.0, -0.7), size=0.8),
         Label(rf"$\theta={np.degrees(theta):.0f}^\circ$", colour="angle", size=0.8,
-              at=arc_midpoint(Z, theta, radius=0.4, start=(1, 0, 0), center=FRAME_C, outset=0.35)),
+              at=arc_midpoint(Z, theta, radius=0.42, start=(1, 0, 0), center=FRAME_C + ARC_LIFT * Z, outset=0.25)),
         Label(r"$q_0\geq 0$", at=NORTH_C + (0, 0, -R - 0.22), colour="north"),
         Label(r"$q_0<0$", at=SOUTH_C + (0, 0, -R - 0.22), colour="south"),
         Label(r"$q=(q_0,0,0,q_3)$", at=ball_c + (0.0, 0.0, R + 0.3), size=0.75),

@@ -32,7 +32,7 @@ AZIMUTH, ELEVATION = -25.0, 15.0  # n̂ (and q⃗) keep 90% of their length, eve
 FRAME_AT = -1.45 * screen_right(AZIMUTH)
 BALL_AT = 1.45 * screen_right(AZIMUTH)
 R = 1.0  # drawn radius of the unit ball
-START = np.cross(AXIS, [0.0, 0.0, 1.0]) / np.linalg.norm(np.cross(AXIS, [0.0, 0.0, 1.0]))
+START = -np.cross(AXIS, [0.0, 0.0, 1.0]) / np.linalg.norm(np.cross(AXIS, [0.0, 0.0, 1.0]))
 CAMERA = Camera.looking_at(target=(0.0, 0.0, 0.3), azimuth=AZIMUTH, elevation=ELEVATION)
 
 
@@ -66,8 +66,9 @@ def _stage(step):
         Label(r"$M$", at=FRAME_AT + (0.0, 0.0, -0.75)),
         Label(rf"$\theta={np.degrees(theta):.0f}^\circ$", colour="angle", size=0.85,
               at=arc_midpoint(AXIS, theta, radius=0.52, start=START, center=arc_c, outset=0.3)),
-        Label(r"$\vec{\mathbf{q}}=\hat{\mathbf{n}}\sin(\theta/2)$", colour="north",
-              at=BALL_AT + 0.5 * R * qv + 0.75 * screen_right(AZIMUTH)),
+        Label(r"$\vec{\mathbf{q}}$", colour="north", at=BALL_AT + R * qv + 0.22 * screen_right(AZIMUTH)),
+        Label(r"$\vec{\mathbf{q}}=\hat{\mathbf{n}}\sin(\theta/2)$", colour="north", size=0.85,
+              at=BALL_AT + (0.0, 0.0, R + 0.3)),
         Label(r"$|\vec{\mathbf{q}}|=1$", at=BALL_AT + (0.0, 0.0, -R - 0.25), colour="grey", size=0.75),
     ]
     return Stage(objects=objects, labels=labels, camera=CAMERA,

@@ -36,7 +36,8 @@ def _stage(step):
     labels = [Label(r"$a+ib$", at=c + lift(1.3 * pts[0])[0])]
     for k, p in enumerate(pts):
         tip = c + lift(p)[0]
-        objects.append(arrow(c, c + 0.93 * lift(p)[0], radius=0.012, material="north" if k == last else "ghost"))
+        objects.append(arrow(c, c + (0.86 if k == last else 0.93) * lift(p)[0], radius=0.012,
+                             material="north" if k == last else "ghost"))
         objects.append(marker(tip, radius=0.075 if k == last else 0.05, material="north" if k == last else "marker"))
     s0 = lift(pts[0])[0]
     objects.append(angle_arc(Z, half, radius=0.42, start=s0, center=c, tube_radius=0.013))

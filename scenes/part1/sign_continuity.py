@@ -83,7 +83,7 @@ def _stage(step):
     for i in SHOWN:
         objects.append(marker(_centre(sign[i]) + x[i], radius=0.06, material="marker"))
     labels += [Label(r"$q_{\mathrm{start}}$", at=_centre(sign[0]) + x[0] + (0.0, 0.0, -0.2), size=0.8),
-               Label(r"$q_{\mathrm{end}}$", at=_centre(sign[-1]) + x[-1] + (0.0, 0.0, -0.2), size=0.8),
+               Label(r"$q_{\mathrm{end}}$", at=_centre(sign[-1]) + x[-1] + (0.0, 0.0, -0.3), size=0.8),
                Label("the frames, 50° → 310°", at=(0.0, 0.0, STRIP_Z + 0.65), size=0.8)]
     return Stage(objects=objects, labels=labels, camera=CAMERA, caption=caption)
 

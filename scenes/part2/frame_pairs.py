@@ -31,64 +31,80 @@ from ._ball import (
     unit,
 )
 
-# The two frames: points cos φ U + sin φ W of one great circle, chosen so that its ellipse is clearly
-# elliptic (semi-axes 1 along E2 and MINOR along E1) and its plane faces the camera.
-PLANE_N = unit([0.3, -0.72, 0.62])  # tilted towards the camera, so the plane reads as a plane
-E1 = unit(np.cross([0.0, 0.0, 1.0], PLANE_N))
-E2 = np.cross(PLANE_N, E1)
-MINOR = 0.6
-U = np.concatenate([[np.sqrt(1 - MINOR**2)], MINOR * E1])
-W = np.concatenate([[0.0], E2])
-QA = np.cos(np.radians(-45.0)) * U + np.sin(np.radians(-45.0)) * W
-QB = np.cos(np.radians(38.0)) * U + np.sin(np.radians(38.0)) * W
-TS = np.linspace(0.0, 1.0, 5)
+
+def pair(plane_n, minor, phi_a, phi_b):
+    """Two unit quaternions cos φ U + sin φ W (φ = phi_a, phi_b in degrees) of one great circle whose
+    ellipse in the ball has semi-axes 1 (along E2) and `minor` (along E1) in the plane ⟂ `plane_n`."""
+    e1 = unit(np.cross([0.0, 0.0, 1.0], plane_n))
+    e2 = np.cross(plane_n, e1)
+    u = np.concatenate([[np.sqrt(1 - minor**2)], minor * e1])
+    w = np.concatenate([[0.0], e2])
+    return tuple(np.cos(np.radians(p)) * u + np.sin(np.radians(p)) * w for p in (phi_a, phi_b))
+
+
+# The animation's pair and ball (part2/frame_pairs_motion imports QA, QB, BALL_C, R; its views are tuned
+# for them).
+QA, QB = pair(unit([0.3, -0.72, 0.62]), 0.6, -45.0, 38.0)
 BALL_C = np.array([1.35, 0.0, 0.0])
-R = 1.25  # drawn radius of the unit ball
-STRIP = np.array([[-4.3 + 0.95 * k, 0.0, -0.1] for k in range(len(TS))])
+R = 1.25
+
+# The still's pair: an ellipse clearly elliptic (MINOR), its plane square to the camera, and no axis of
+# the five frames along the way pointing at the camera (each keeps >= 50% of its length on screen; the
+# plane and the angles were picked by a search over views; tests/scenes/test_part2.py measures it).
+AZIMUTH, ELEVATION = -80.0, 34.0
+PLANE_N = unit([0.05, -0.8, 0.59])
+MINOR = 0.7
+STILL_A, STILL_B = pair(PLANE_N, MINOR, -50.0, 32.0)
+TS = np.linspace(0.0, 1.0, 5)
+RIGHT = np.array([-np.sin(np.radians(AZIMUTH)), np.cos(np.radians(AZIMUTH)), 0.0])  # the image's rightward
+STILL_C = 1.5 * RIGHT  # the still's ball: centre and drawn radius of the unit ball
+STILL_R = 1.15
+STRIP = np.array([(-4.1 + 0.95 * k) * RIGHT + (0.0, 0.0, -0.1) for k in range(len(TS))])
 
 
-def slerp_arc(n=96):
+def slerp_arc(n=96, qa=STILL_A, qb=STILL_B):
     """Quaternions slerp(q_a, q_b, t) for t in [0, 1] (n, 4) and their ball points (n, 3) with signs."""
-    q = quaternion.slerp(QA, QB, np.linspace(0.0, 1.0, n))
+    q = quaternion.slerp(qa, qb, np.linspace(0.0, 1.0, n))
     x, sign = ball_points(q)
     return q, x, sign
 
 
-def long_arc(n=160):
+def long_arc(n=160, qa=STILL_A, qb=STILL_B):
     """slerp(q_a, −q_b, t): the same great circle the other way round, through the southern hemisphere,
     to −q_b, the same frame as q_b.  (n, 4).  Flipping b → −b when a·b < 0 is what avoids it; here the
     slerp formula is written out, because ``quaternion.slerp`` always takes the short way."""
     t = np.linspace(0.0, 1.0, n)[:, None]
-    w = np.arccos(np.clip(QA @ -QB, -1.0, 1.0))
-    return (np.sin((1 - t) * w) * QA + np.sin(t * w) * -QB) / np.sin(w)
+    w = np.arccos(np.clip(qa @ -qb, -1.0, 1.0))
+    return (np.sin((1 - t) * w) * qa + np.sin(t * w) * -qb) / np.sin(w)
 
 
-def great_circle_points(n=256):
+def great_circle_points(n=256, qa=QA, qb=QB):
     """The whole great circle through q_a and q_b: cos φ q_a + sin φ q_b⊥, φ in [0, 2π) (n, 4)."""
-    b = QB - (QA @ QB) * QA
+    b = qb - (qa @ qb) * qa
     b /= np.linalg.norm(b)
     phi = 2 * np.pi * np.arange(n) / n
-    return np.cos(phi)[:, None] * QA + np.sin(phi)[:, None] * b
+    return np.cos(phi)[:, None] * qa + np.sin(phi)[:, None] * b
 
 
-def plane_normal():
+def plane_normal(qa=QA, qb=QB):
     """Unit normal of the plane of the two vector parts (through the origin of the ball)."""
-    return unit(np.cross(QA[1:], QB[1:]))
+    return unit(np.cross(qa[1:], qb[1:]))
 
 
 def strip_frames():
     """The frames R(slerp(q_a, q_b, t)) shown along the strip, (len(TS), 3, 3)."""
-    return quaternion.to_matrix(quaternion.slerp(QA, QB, TS))
+    return quaternion.to_matrix(quaternion.slerp(STILL_A, STILL_B, TS))
 
 
 @figure("part2/frame_pairs", title="Two frames, two points: slerp is an ellipse arc centred at 0")
 def frame_pairs():
+    BALL_C, R = STILL_C, STILL_R  # noqa: N806 (the still's ball)
     _, arc, sign = slerp_arc()
     arc = R * arc
-    gx, gsign = ball_points(great_circle_points(), radius=R)
+    gx, gsign = ball_points(great_circle_points(qa=STILL_A, qb=STILL_B), radius=R)
     objects = [
         ball_outline(BALL_C, radius=R, equator=None),
-        great_circle(plane_normal(), radius=R, center=BALL_C, tube_radius=0.008, material="curve"),
+        great_circle(plane_normal(STILL_A, STILL_B), radius=R, center=BALL_C, tube_radius=0.008, material="curve"),
         curve_tube(BALL_C + gx, radius=0.016, closed=True, material="north", colours=hemisphere_colours(gsign),
                    name="ellipse"),
         curve_tube(BALL_C + arc, radius=0.045, material="north", colours=hemisphere_colours(sign), name="arc"),
@@ -99,12 +115,12 @@ def frame_pairs():
         pts = BALL_C + R * x
         for k in range(0, len(pts) - 6, 10):
             objects.append(curve_tube(pts[k:k + 6], radius=0.022, material=hemisphere(sg), name="long_arc"))
-    minus_b = BALL_C + R * ball_points(-QB[None])[0][0]
+    minus_b = BALL_C + R * ball_points(-STILL_B[None])[0][0]
     objects.append(marker(minus_b, radius=0.085, material="south", name="minus_b"))
-    ends, end_sign = ball_points(np.array([QA, QB]), radius=R)
+    ends, end_sign = ball_points(np.array([STILL_A, STILL_B]), radius=R)
     for p in ends:
         objects.append(curve_tube(np.array([BALL_C, BALL_C + p]), radius=0.011, material="curve"))
-    beads, bead_sign = ball_points(quaternion.slerp(QA, QB, TS), radius=R)
+    beads, bead_sign = ball_points(quaternion.slerp(STILL_A, STILL_B, TS), radius=R)
     for k, (p, s) in enumerate(zip(beads, bead_sign, strict=True)):
         key = k in (0, len(TS) - 1)
         objects.append(marker(BALL_C + p, radius=0.085 if key else 0.06, material=hemisphere(s) if key else "marker",
@@ -117,7 +133,7 @@ def frame_pairs():
         Label(r"$q_a$", at=BALL_C + ends[0] + 0.2 * unit(ends[0]), colour="north"),
         Label(r"$q_b$", at=BALL_C + ends[1] + 0.2 * unit(ends[1]), colour="north"),
         Label(r"$0$", at=BALL_C + (0.0, 0.0, -0.2), colour="grey", size=0.7),
-        Label(r"$-q_b$: same frame, long way", at=minus_b + 0.3 * unit(minus_b - BALL_C) + (0, 0, -0.15),
+        Label(r"$-q_b$: same frame, long way", at=minus_b + (0.35, 0, -0.32),
               colour="south", size=0.72),
         Label(r"slerp$(q_a,q_b,t)$", at=BALL_C + 0.45 * mid + (-0.15, 0, 0.5), size=0.8),
         Label(r"$q_a$", at=STRIP[0] + (0, 0, -0.85), colour="north"),
@@ -129,5 +145,6 @@ def frame_pairs():
                  caption="slerp to q_b: an ellipse arc centred at 0; to −q_b (the same frame) the long way round")
 
 
-CAMERA = steady_camera(Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=16), np.concatenate(
-    [sphere_points(BALL_C, R * 1.3), [BALL_C + (2.3, 0, 0)], STRIP - (0.6, 0, 0.9), STRIP + (0.6, 0, 0.7)]))
+CAMERA = steady_camera(Camera.looking_at(target=(0, 0, 0), azimuth=AZIMUTH, elevation=ELEVATION), np.concatenate(
+    [sphere_points(STILL_C, STILL_R * 1.3), STRIP - 0.6 * RIGHT - (0, 0, 0.9),
+     STRIP + 0.6 * RIGHT + (0, 0, 0.7)]))

@@ -85,10 +85,10 @@ def knot_quaternion_map(step):
     for p, s in pieces:  # coloured by hemisphere, like every ball of Part II
         objects.append(curve_tube(p, radius=0.03, material=hemisphere(s), name="frame_curve"))
     labels = [Label(NAMES[name], at=KNOT_AT + (0, 0, 1.2), colour=name),
-              Label(r"$t=0$", at=pts[0] + (0.05, 0, -0.5), colour="grey", size=0.75)]
+              Label(r"$t=0$", at=pts[0] + (0.4, 0, -0.3), colour="grey", size=0.75)]
     for k, x in enumerate(crossings(name)):  # the same point of S³ (q0 = 0) on both boundary spheres
         for c in (NORTH_C, SOUTH_C):
-            objects.append(marker(c + R * x, radius=0.045, material="marker", name="crossing"))
+            objects.append(marker(c + R * x, radius=0.06, material="marker", name="crossing"))
             labels.append(Label(str(k + 1), at=c + (R + 0.2) * x, colour="ink", size=0.6))
     first, last = pieces[0][0][0], pieces[-1][0][-1]
     objects += [marker(first, radius=0.075, material="marker", name="start"),

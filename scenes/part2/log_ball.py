@@ -28,8 +28,8 @@ from ._ball import ball_outline, dashed, hemisphere_colours, signed_pieces, sphe
 PI = np.pi
 LINE_AXIS = unit([0.55, -0.25, 0.8])  # step 1: θ from 0 to 4π about this axis
 GLUED = [unit([-0.9, -0.2, 0.35]), unit([0.2, -0.5, -0.85])]  # step 2: more glued antipodal pairs
-PAIR_MATERIALS = [palette.Material("plastic", palette.srgb_to_linear("#8c564b")),
-                  palette.Material("plastic", palette.srgb_to_linear("#3a3a3a"))]
+# Two more glued pairs: brown and violet, far (ΔE2000 > 15) from the slate path, the magenta pair and the axis.
+PAIR_MATERIALS = [palette.Material("plastic", palette.srgb_to_linear("#8c564b")), "optimal"]
 PATH_T = np.linspace(0.0, 1.0, 241)
 E1, E2, E3 = unit([1.0, 0.0, 0.25]), unit([0.0, 1.0, 0.0]), unit([-0.25, 0.0, 1.0])
 
@@ -126,12 +126,14 @@ def rotvec_step():
                     dashed(PI * d, -PI * d, dashes=15, radius=0.025, material=mat)]
     end = pieces[-1][-1]
     tip = end + 0.35 * unit(end - pieces[-1][-6])
+    # The path's arrowhead, in black: where the path heads towards the camera the head lies over the slate
+    # tube on screen, and a slate head would merge into it.
     objects.append(arrow(end - 0.05 * unit(end - pieces[-1][-6]), tip, radius=0.085, head_radius=0.2,
-                         head_length=0.35, material="curve"))
+                         head_length=0.35, material="marker"))
     (exit_, entry), = crossing(q)
     labels = [
         Label(r"$\theta\,\hat{\mathbf{n}}$", at=0.55 * start + (0, 0, 0.35), colour="axis", size=0.9),
-        Label(r"$\pi\,\hat{\mathbf{m}}$", at=exit_ * 1.13, colour="angle", size=0.9),
+        Label(r"$\pi\,\hat{\mathbf{m}}$", at=exit_ * 1.2, colour="angle", size=0.9),
         Label(r"$-\pi\,\hat{\mathbf{m}}$", at=entry * 1.13, colour="angle", size=0.9),
         Label("identity", at=(0.45, 0, -0.3), colour="grey", size=0.75),
         Label(r"$|\theta\,\hat{\mathbf{n}}|=\pi$: antipodes glued", at=(0, 0, -PI - 0.5), size=0.85),

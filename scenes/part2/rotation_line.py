@@ -62,13 +62,18 @@ def trail_pieces(step):
     return [(centre(s) + x, s) for x, s in signed_pieces(q)]
 
 
-def _camera():
+def _camera(azimuth=-88.0, elevation=14.0):
     pts = [sphere_points(NORTH_C, 1.0), sphere_points(SOUTH_C, 1.0), sphere_points(TRIAD_AT, TRIAD_LEN * 1.35),
            [TRIAD_AT - 1.0 * AXIS, TRIAD_AT + 1.6 * AXIS, NORTH_C + (0, 0, -1.45), SOUTH_C + (0, 0, -1.45)]]
-    return steady_camera(Camera.looking_at(target=(0, 0, 0), azimuth=-88, elevation=14), np.concatenate(pts))
+    return steady_camera(Camera.looking_at(target=(0, 0, 0), azimuth=azimuth, elevation=elevation),
+                         np.concatenate(pts))
 
 
-CAMERA = _camera()
+CAMERA = _camera()  # the animation's view (part2/rotation_line_motion)
+# The stills' view: at θ = 2π and 4π the frame is the identity, and from CAMERA its N̂ = ŷ points at the
+# camera.  From here every axis of the frames shown (θ = π/2, π, 2π) keeps >= 45% of its length on screen,
+# n̂ 75%, and the θ arc (⟂ n̂) faces the camera (tests/scenes/test_part2.py measures it).
+STILL_CAMERA = _camera(azimuth=-58.0, elevation=12.0)
 
 
 @figure("part2/rotation_line", title="θ from 0 to 4π about n̂: a line through both balls", steps=STEPS)
@@ -80,7 +85,7 @@ def rotation_line(step):
                ball_outline(SOUTH_C, equator="south", tube_radius=0.012)]
     for c in (NORTH_C, SOUTH_C):
         objects += [dashed(c - AXIS, c + AXIS, dashes=14, radius=0.013),
-                    marker(c, radius=0.035, material="marker"),
+                    marker(c, radius=0.05, material="marker"),
                     marker(c + AXIS, radius=0.04, material="marker"), marker(c - AXIS, radius=0.04, material="marker")]
     for pts, s in trail_pieces(step):
         objects.append(curve_tube(pts, radius=0.032, material=hemisphere(s), name="trail"))
@@ -113,5 +118,5 @@ def rotation_line(step):
     ]
     where = "northern" if sign[0] >= 0 else "southern"
     angle = ["π/2", "π", "2π", "3π", "4π"][step]
-    return Stage(objects=objects, labels=labels, camera=CAMERA,
+    return Stage(objects=objects, labels=labels, camera=STILL_CAMERA,
                  caption=f"θ = {angle}: q = (cos θ/2, n̂ sin θ/2) is the point sin(θ/2) n̂ of the {where} ball")

@@ -127,6 +127,31 @@ def test_rotation_line_passes_centres_at_0_and_2pi_and_the_boundary_at_pi_and_3p
         assert np.isclose(np.linalg.norm(a[-1] - m.centre(sa)), 1.0)
 
 
+@pytest.mark.parametrize("step", range(5))
+def test_rotation_line_frame_and_turn_read_from_the_camera(step):
+    """The drawn frame is R(q(θ)) (the identity at 2π and 4π); from the stills' camera each of its axes keeps
+    >= 45% of its length on screen (the lint asks 40%), n̂ 75%, and the θ arc (⟂ n̂) faces the camera."""
+    m = module("part2/rotation_line")
+    stage = REG.figures["part2/rotation_line"].stage(step)
+    frame = quaternion.to_matrix(quaternion.from_axis_angle(m.AXIS, m.ANGLES[step]))
+    if step in (2, 4):
+        np.testing.assert_allclose(frame, np.eye(3), atol=1e-12)
+    cam = stage.placed_camera(16 / 9)
+    f_px = (960 / 2) / np.tan(np.radians(cam.fov) / 2)
+
+    def share(a, b):
+        uv = cam.project(np.array([a, b, (a + b) / 2]), 960, 540)
+        return np.linalg.norm(uv[1, :2] - uv[0, :2]) / (f_px * np.linalg.norm(b - a) / uv[2, 2])
+
+    axes = [s for s in stage.objects if s.role == "axis" and s.material in ("T", "N", "B")]
+    for s, col in zip(axes, frame.T, strict=True):
+        np.testing.assert_allclose(np.asarray(s.anchor[-1]), m.TRIAD_AT + m.TRIAD_LEN * col, atol=1e-9)
+        assert share(m.TRIAD_AT, m.TRIAD_AT + col) > 0.45
+    assert share(m.TRIAD_AT, m.TRIAD_AT + m.AXIS) > 0.75
+    right, up, fwd = cam.basis()
+    assert abs(fwd @ m.AXIS) > 0.5  # the arc's plane ⟂ n̂ faces the camera: area share ≈ |cos|
+
+
 # ------------------------------------------------------------------------------------------ frame_pairs
 
 
@@ -134,12 +159,12 @@ def test_frame_pairs_arc_is_a_planar_ellipse_arc_through_the_origin():
     m = module("part2/frame_pairs")
     q, x, sign = m.slerp_arc()
     np.testing.assert_allclose(quaternion.norm(q), 1.0, atol=1e-12)
-    np.testing.assert_allclose(x[0], m.QA[1:], atol=1e-12)
-    np.testing.assert_allclose(x[-1], m.QB[1:], atol=1e-12)
-    normal = m.plane_normal()
+    np.testing.assert_allclose(x[0], m.STILL_A[1:], atol=1e-12)
+    np.testing.assert_allclose(x[-1], m.STILL_B[1:], atol=1e-12)
+    normal = m.plane_normal(m.STILL_A, m.STILL_B)
     np.testing.assert_allclose(x @ normal, 0.0, atol=1e-12)  # in the plane of the two vector parts, through 0
     # The whole great circle projects to an ellipse centred at 0: x(φ + π) = −x(φ), semi-axes 1 and MINOR.
-    g = m.great_circle_points(256)
+    g = m.great_circle_points(256, m.STILL_A, m.STILL_B)
     np.testing.assert_allclose(g[128:, 1:], -g[:128, 1:], atol=1e-12)
     np.testing.assert_allclose(np.linalg.svd(g[:, 1:], compute_uv=False)[:2] / np.sqrt(128), [1.0, m.MINOR],
                                atol=1e-9)
@@ -150,30 +175,39 @@ def test_frame_pairs_arc_is_a_planar_ellipse_arc_through_the_origin():
 def test_frame_pairs_stage_shows_the_frames_and_the_arc():
     m = module("part2/frame_pairs")
     f = m.strip_frames()
-    np.testing.assert_allclose(f[0], quaternion.to_matrix(m.QA), atol=1e-12)
-    np.testing.assert_allclose(f[-1], quaternion.to_matrix(m.QB), atol=1e-12)
+    np.testing.assert_allclose(f[0], quaternion.to_matrix(m.STILL_A), atol=1e-12)
+    np.testing.assert_allclose(f[-1], quaternion.to_matrix(m.STILL_B), atol=1e-12)
     stage = REG.figures["part2/frame_pairs"].stage(0)
-    np.testing.assert_allclose(centres(stage, "key"), m.BALL_C + m.R * np.array([m.QA[1:], m.QB[1:]]), atol=1e-9)
+    keys = m.STILL_C + m.STILL_R * np.array([m.STILL_A[1:], m.STILL_B[1:]])
+    np.testing.assert_allclose(centres(stage, "key"), keys, atol=1e-9)
     (arc,) = named(stage, "arc")
-    v = np.asarray(arc.mesh.vertices) - m.BALL_C
-    assert np.abs(v @ m.plane_normal()).max() <= 0.045 + 1e-9  # the tube hugs the plane (tube radius)
-    assert np.all(np.linalg.norm(v, axis=1) <= m.R + 0.046)
+    v = np.asarray(arc.mesh.vertices) - m.STILL_C
+    # the tube hugs the plane (tube radius)
+    assert np.abs(v @ m.plane_normal(m.STILL_A, m.STILL_B)).max() <= 0.045 + 1e-9
+    assert np.all(np.linalg.norm(v, axis=1) <= m.STILL_R + 0.046)
+    # Every axis of the five frames keeps >= 50% of its length on screen (none points at the camera).
+    cam = stage.placed_camera(16 / 9)
+    f_px = (960 / 2) / np.tan(np.radians(cam.fov) / 2)
+    for origin, frame in zip(m.STRIP, f, strict=True):
+        for col in frame.T:
+            uv = cam.project(np.array([origin, origin + col, origin + col / 2]), 960, 540)
+            assert np.linalg.norm(uv[1, :2] - uv[0, :2]) / (f_px / uv[2, 2]) > 0.5
 
 
 def test_frame_pairs_minus_b_is_the_same_frame_the_long_way_round():
     m = module("part2/frame_pairs")
     q = m.long_arc()
-    same_rotation(q[-1], m.QB)  # −q_b is the frame q_b
-    np.testing.assert_allclose(q[-1], -m.QB, atol=1e-12)
+    same_rotation(q[-1], m.STILL_B)  # −q_b is the frame q_b
+    np.testing.assert_allclose(q[-1], -m.STILL_B, atol=1e-12)
     x = projections.ball(q)[0]
-    np.testing.assert_allclose(x @ m.plane_normal(), 0.0, atol=1e-12)  # on the same ellipse
+    np.testing.assert_allclose(x @ m.plane_normal(m.STILL_A, m.STILL_B), 0.0, atol=1e-12)  # on the same ellipse
     assert q[:, 0].min() < 0 < q[:, 0].max()  # it crosses q0 = 0 into the southern hemisphere
-    short = np.arccos(m.QA @ m.QB)
+    short = np.arccos(m.STILL_A @ m.STILL_B)
     long_ = np.arccos(np.clip(np.sum(q[1:] * q[:-1], axis=1), -1, 1)).sum()
     np.testing.assert_allclose(long_, np.pi - short, atol=1e-9)  # S³ angle: π − the short one
     assert long_ > short  # a·b > 0 here: flipping b would be the long way
     stage = REG.figures["part2/frame_pairs"].stage(0)
-    np.testing.assert_allclose(centres(stage, "minus_b"), [m.BALL_C - m.R * m.QB[1:]], atol=1e-9)
+    np.testing.assert_allclose(centres(stage, "minus_b"), [m.STILL_C - m.STILL_R * m.STILL_B[1:]], atol=1e-9)
 
 
 # ------------------------------------------------------------------------------------------ log_ball
