@@ -57,9 +57,9 @@ MINOR = 0.7
 STILL_A, STILL_B = pair(PLANE_N, MINOR, -50.0, 32.0)
 TS = np.linspace(0.0, 1.0, 5)
 RIGHT = np.array([-np.sin(np.radians(AZIMUTH)), np.cos(np.radians(AZIMUTH)), 0.0])  # the image's rightward
-STILL_C = 1.5 * RIGHT  # the still's ball: centre and drawn radius of the unit ball
-STILL_R = 1.15
-STRIP = np.array([(-4.1 + 0.95 * k) * RIGHT + (0.0, 0.0, -0.1) for k in range(len(TS))])
+STILL_C = 1.4 * RIGHT  # the still's ball: centre and drawn radius of the unit ball
+STILL_R = 1.1
+STRIP = np.array([(-3.75 + 0.86 * k) * RIGHT + (0.0, 0.0, -0.1) for k in range(len(TS))])
 
 
 def slerp_arc(n=96, qa=STILL_A, qb=STILL_B):
@@ -146,5 +146,5 @@ def frame_pairs():
 
 
 CAMERA = steady_camera(Camera.looking_at(target=(0, 0, 0), azimuth=AZIMUTH, elevation=ELEVATION), np.concatenate(
-    [sphere_points(STILL_C, STILL_R * 1.3), STRIP - 0.6 * RIGHT - (0, 0, 0.9),
+    [sphere_points(STILL_C, STILL_R * 1.3), [STILL_C + 1.6 * STILL_R * RIGHT], STRIP - 0.6 * RIGHT - (0, 0, 0.9),
      STRIP + 0.6 * RIGHT + (0, 0, 0.7)]))
