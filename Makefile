@@ -6,7 +6,7 @@ QUALITY ?= final
 FIG     ?=
 ARGS    ?=
 
-.PHONY: help setup figures deck deck-pdf test unit diff update-refs bench lint clean
+.PHONY: help setup figures deck deck-pdf test unit diff update-refs bench bench-peer lint clean
 
 help:
 	@echo "make figures [FIG=part1/euler_axis] [QUALITY=ci|draft|final]   render what is stale"
@@ -15,6 +15,7 @@ help:
 	@echo "make test                                                      unit tests + image diffs (sets up .venv)"
 	@echo "make diff | make update-refs [FIG=...]                         image regression / accept references"
 	@echo "make bench                                                     benchmarks (algebra, render, build, deck, animation)"
+	@echo "make bench-peer [ARGS=...]                                     time to a clean slide vs Blender Cycles (own venv)"
 	@echo "make lint | make clean | make setup"
 
 setup: $(STAMP)
@@ -58,6 +59,17 @@ bench: $(STAMP)
 	@$(PYTHON) bench/bench_build.py
 	@$(PYTHON) bench/bench_deck.py
 	@$(PYTHON) bench/bench_anim.py
+
+# The peer bench: the project's renderer against Blender Cycles on the same scene.  `bpy` lives in
+# its own venv (.venv-peer, pinned in bench/peer/requirements.txt): never needed by figures or tests.
+PEER_STAMP := .venv-peer/.installed
+$(PEER_STAMP): bench/peer/requirements.txt
+	@test -x .venv-peer/bin/python || python3 -m venv .venv-peer
+	@.venv-peer/bin/python -m pip install -q --disable-pip-version-check -r bench/peer/requirements.txt
+	@touch $@
+
+bench-peer: $(STAMP) $(PEER_STAMP)
+	@$(PYTHON) bench/bench_peer.py $(ARGS)
 
 lint: $(STAMP)
 	@$(PYTHON) -m ruff check .
