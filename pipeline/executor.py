@@ -130,6 +130,7 @@ class ImageOutcome:
     timings: dict = field(default_factory=dict)
     error: str = ""
     kind: str = "step"  # "step", "frame" or "video"
+    worker: str = ""  # the Dask worker a distributed build made it on ("": this process)
 
     @property
     def what(self) -> str:
@@ -157,23 +158,145 @@ class BuildReport:
         return not self.failed_figures and not self.import_errors
 
 
-class Builder:
+@dataclass
+class Made:
+    """What `ImageMaker.make` did for one image: its content key and seed, and unless the cache already
+    held that key (`cached`), the files it wrote and the time each part took."""
+
+    key: str
+    seed: int
+    variant: str
+    cached: bool
+    files: dict[str, Path] = field(default_factory=dict)  # "png" (and "exr" for a step) -> written file
+    timings: dict = field(default_factory=dict)
+    seconds: float = 0.0
+
+
+class ImageMaker:
+    """The work of one image (a still's step or an animation frame), in one place (docs/design.md §6).
+
+    `make` builds the Stage, takes its content key and, unless `known_key` already names that content,
+    renders, denoises and writes the image's files under `root`.  It keeps no manifest, so the serial
+    build (`Builder`, writing into the figures folder) and a Dask worker (`pipeline.distributed`,
+    writing into a temporary folder whose bytes it sends back) run the very same code.
+    """
+
+    def __init__(self, preset, root: Path, variant: str, common: tuple | None = None):
+        self.preset = preset
+        self.root = Path(root)
+        self.variant = variant
+        self._common = common or (json.dumps(preset.as_dict(), sort_keys=True), variant, versions())
+
+    def content_key(self, spec: FigureSpec, stage) -> str:
+        render_code = code_digest(RENDER_SOURCES)
+        return combine("content", stage_digest(stage), spec.title, spec.source_digest(), render_code, *self._common)
+
+    def frame_content_key(self, spec: FigureSpec, stage, seed: int) -> str:
+        """A frame's content key: the scene, title, seed, render code, preset, variant and versions.
+
+        Unlike a still's it leaves out the scene module's source hash: everything that reaches a
+        frame's pixels is in its stage digest, so an edit that changes some frames re-renders only
+        those (a 120-frame animation would otherwise re-render whole for any edit of its file).
+        """
+        return combine("frame", stage_digest(stage), spec.title, seed, code_digest(RENDER_SOURCES), *self._common)
+
+    def files_of(self, spec: FigureSpec, kind: str, index: int) -> dict[str, Path]:
+        """The files image (`kind`, `index`) of `spec` is written to under `root`."""
+        if kind == "frame":
+            return frame_paths(self.preset.key, spec.id, index, self.root)
+        return image_paths(self.preset.key, spec.id, index, self.root)
+
+    def make(self, spec: FigureSpec, kind: str, index: int, known_key: str | None = None) -> Made:
+        """Build, key and (unless its key is `known_key`) render and write step or frame `index` of `spec`.
+
+        Parameters
+        ----------
+        spec : FigureSpec
+            The figure.
+        kind : {"step", "frame"}
+            A still's step (0-based) or an animation frame (0-based).
+        index : int
+            The step or frame.
+        known_key : str, optional
+            The content key the cache holds with intact files: when the scene still hashes to it,
+            nothing is rendered (`Made.cached`).
+
+        Returns
+        -------
+        Made
+        """
+        t0 = time.perf_counter()
+        stage = spec.stage(index) if kind == "step" else spec.frame_stage(index)
+        geometry_s = time.perf_counter() - t0
+        self._select_variant()
+        if kind == "step":
+            seed = seed_of(spec.id, index)
+            key = self.content_key(spec, stage)
+        else:
+            seed = animation_seed(spec.id)
+            key = self.frame_content_key(spec, stage, seed)
+        if known_key is not None and key == known_key:
+            return Made(key, seed, self.variant, True, seconds=time.perf_counter() - t0)
+        timings = self._render(spec, index, stage) if kind == "step" else self._render_frame(spec, index, stage, seed)
+        timings["geometry"] = geometry_s
+        return Made(key, seed, self.variant, False, self.files_of(spec, kind, index), timings,
+                    time.perf_counter() - t0)
+
+    def _select_variant(self) -> None:
+        """Load the renderer; should it pick another variant than planned, key with the real one."""
+        from pipeline.render import select_variant
+
+        actual = select_variant()
+        if actual != self.variant:
+            self.variant = actual
+            self._common = (self._common[0], actual, self._common[2])
+
+    def _render(self, spec: FigureSpec, step: int, stage) -> dict:
+        from pipeline.render import render_image, write_exr, write_png
+
+        rgb, result, timings = render_image(stage, self.preset, seed_of(spec.id, step), spec.image_title(step))
+        paths = image_paths(self.preset.key, spec.id, step, self.root)
+        paths["png"].parent.mkdir(parents=True, exist_ok=True)
+        tw = time.perf_counter()
+        with ThreadPoolExecutor(max_workers=1) as pool:  # EXR compression and PNG encoding overlap
+            exr = pool.submit(write_exr, paths["exr"], result)
+            write_png(paths["png"], rgb)
+            exr.result()
+        timings["write"] = time.perf_counter() - tw + timings.pop("overlay")
+        return timings
+
+    def _render_frame(self, spec: FigureSpec, frame: int, stage, seed: int) -> dict:
+        from pipeline.render import render_image, write_png
+
+        rgb, _, timings = render_image(stage, self.preset, seed, spec.title)
+        files = frame_paths(self.preset.key, spec.id, frame, self.root)
+        files["png"].parent.mkdir(parents=True, exist_ok=True)
+        tw = time.perf_counter()
+        write_png(files["png"], rgb)
+        timings["write"] = time.perf_counter() - tw + timings.pop("overlay")
+        return timings
+
+
+class Builder(ImageMaker):
     """Renders stale images of the given figures for one preset.
 
-    `on_image(outcome)` is called after every image (the CLI's progress bar).
+    `on_image(outcome)` is called after every image (the CLI's progress bar).  With a `runner`
+    (`pipeline.distributed.DaskRunner`) the stale images are made on Dask workers and only this
+    process writes files and the manifest; without one (the default) they are made here, one by one.
     """
 
     def __init__(self, preset, root: Path | None = None, force: bool = False, on_image=None, on_start=None,
-                 frame_range: tuple[int | None, int | None] | None = None):
+                 frame_range: tuple[int | None, int | None] | None = None, runner=None, on_progress=None):
         from pipeline.render import planned_variant
 
-        self.preset = preset
-        self.root = Path(root) if root is not None else paths().figures
+        # no renderer import until something must be rendered
+        super().__init__(preset, Path(root) if root is not None else paths().figures, planned_variant())
         self.force = force
         self.on_image = on_image or (lambda outcome: None)
         self.on_start = on_start or (lambda fig_id, what: None)
+        self.on_progress = on_progress or (lambda text: None)  # a distributed build's in-flight line
         self.frame_range = frame_range  # (a, b): only frames a <= k < b (None: open end)
-        self.variant = planned_variant()  # no renderer import until something must be rendered
+        self.runner = runner
         self.manifest = Manifest(self.root / preset.key / "manifest.json")
         folder = self.manifest.path.parent
         try:  # find a read-only or blocked output folder now, not after the first render
@@ -184,16 +307,11 @@ class Builder:
         except OSError as exc:
             raise OSError(f"cannot write the outputs to {folder}: {exc.strerror or exc}") from None
         remove_stale_temp_files(folder)
-        self._common = (json.dumps(preset.as_dict(), sort_keys=True), self.variant, versions())
 
     def source_key(self, spec: FigureSpec) -> str:
         """Every project module the figure imports, the render code, its title and step count, the preset."""
         modules = files_digest(module_files(spec.module, spec.source_file))
         return combine("source", modules, code_digest(RENDER_SOURCES), spec.title, spec.steps, *self._common)
-
-    def content_key(self, spec: FigureSpec, stage) -> str:
-        render_code = code_digest(RENDER_SOURCES)
-        return combine("content", stage_digest(stage), spec.title, spec.source_digest(), render_code, *self._common)
 
     def frames_of(self, spec: FigureSpec) -> list[int]:
         """The frames of `spec` this build renders: the preset's share (`Preset.max_frames`), within `frame_range`."""
@@ -214,6 +332,11 @@ class Builder:
         # while the build runs must not be recorded as the source of an image rendered from the old code.
         skeys = {spec.id: self.source_key(spec) for spec in specs}
         fkeys = {spec.id: self.frame_source_key(spec) for spec in specs if spec.animated}
+        if self.runner is not None:
+            self.runner.build(self, specs, skeys, fkeys, report)
+            report.variant = self.variant
+            report.seconds = time.perf_counter() - t0
+            return report
         for spec in specs:
             skey = skeys[spec.id]
             if spec.animated:
@@ -225,21 +348,17 @@ class Builder:
                 if outcome.status == "failed":
                     # The remaining steps of a broken figure would fail the same way.
                     for rest in range(step + 1, spec.steps):
-                        skipped = ImageOutcome(spec.id, rest, "failed", error="skipped after an earlier step failed")
+                        skipped = self.skipped(spec, "step", rest)
                         report.outcomes.append(skipped)
                         self.on_image(skipped)
                     break
         report.seconds = time.perf_counter() - t0
         return report
 
-    def frame_content_key(self, spec: FigureSpec, stage, seed: int) -> str:
-        """A frame's content key: the scene, title, seed, render code, preset, variant and versions.
-
-        Unlike a still's it leaves out the scene module's source hash: everything that reaches a
-        frame's pixels is in its stage digest, so an edit that changes some frames re-renders only
-        those (a 120-frame animation would otherwise re-render whole for any edit of its file).
-        """
-        return combine("frame", stage_digest(stage), spec.title, seed, code_digest(RENDER_SOURCES), *self._common)
+    @staticmethod
+    def skipped(spec: FigureSpec, kind: str, index: int) -> ImageOutcome:
+        """The outcome of an image not made because an earlier one of its figure (or animation) failed."""
+        return ImageOutcome(spec.id, index, "failed", error=f"skipped after an earlier {kind} failed", kind=kind)
 
     def frame_source_key(self, spec: FigureSpec) -> str:
         return combine("frame-source", self.source_key(spec), spec.frames, animation_seed(spec.id))
@@ -250,57 +369,90 @@ class Builder:
         failed = False
         for frame in self.frames_of(spec):
             if failed:
-                o = ImageOutcome(spec.id, frame, "failed", error="skipped after an earlier frame failed", kind="frame")
+                o = self.skipped(spec, "frame", frame)
             else:
                 o = self._one_frame(spec, frame, skey)
                 failed = o.status == "failed"
             report.outcomes.append(o)
             self.on_image(o)
         if not failed:
-            v = self._video(spec)
-            if v is not None:
-                report.outcomes.append(v)
-                self.on_image(v)
+            self.finish_animation(spec, report)
+
+    def finish_animation(self, spec: FigureSpec, report: BuildReport) -> None:
+        """Encode the video of `spec` once its frames are made (nothing when this build does not own all)."""
+        v = self._video(spec)
+        if v is not None:
+            report.outcomes.append(v)
+            self.on_image(v)
+
+    def image_id(self, spec: FigureSpec, kind: str, index: int) -> str:
+        """The manifest entry of step or frame `index` of `spec`."""
+        return Manifest.frame_id(spec.id, index) if kind == "frame" else Manifest.image_id(spec.id, index)
+
+    def source_fresh(self, spec: FigureSpec, kind: str, index: int, skey: str) -> bool:
+        """True when the manifest holds the image with source key `skey` and intact files (no scene is built)."""
+        return not self.force and self.manifest.fresh(self.image_id(spec, kind, index), skey, "source_key") is not None
+
+    def known_key(self, spec: FigureSpec, kind: str, index: int) -> str | None:
+        """The content key the manifest holds for the image with intact files (None: none, or --force)."""
+        if self.force:
+            return None
+        image_id = self.image_id(spec, kind, index)
+        key = (self.manifest.entries.get(image_id) or {}).get("key")
+        return key if key is not None and self.manifest.fresh(image_id, key, "key") is not None else None
+
+    @staticmethod
+    def what(spec: FigureSpec, kind: str, index: int) -> str:
+        """'step 2' or 'frame 17/120', for the progress bar."""
+        return f"frame {index + 1}/{spec.frames}" if kind == "frame" else f"step {index + 1}"
+
+    def _one(self, spec: FigureSpec, step: int, skey: str) -> ImageOutcome:
+        return self._image(spec, "step", step, skey)
 
     def _one_frame(self, spec: FigureSpec, frame: int, skey: str) -> ImageOutcome:
-        image_id = Manifest.frame_id(spec.id, frame)
-        if not self.force and self.manifest.fresh(image_id, skey, "source_key"):
-            return ImageOutcome(spec.id, frame, "cached", kind="frame")
-        self.on_start(spec.id, f"frame {frame + 1}/{spec.frames}")
+        return self._image(spec, "frame", frame, skey)
+
+    def _image(self, spec: FigureSpec, kind: str, index: int, skey: str) -> ImageOutcome:
+        """Make one image in this process, unless its source key says it is fresh, and record it."""
+        if self.source_fresh(spec, kind, index, skey):
+            return ImageOutcome(spec.id, index, "cached", kind=kind)
+        self.on_start(spec.id, self.what(spec, kind, index))
         t0 = time.perf_counter()
         try:
-            tg = time.perf_counter()
-            stage = spec.frame_stage(frame)
-            geometry_s = time.perf_counter() - tg
-            self._select_variant()
-            seed = animation_seed(spec.id)
-            ckey = self.frame_content_key(spec, stage, seed)
-            entry = None if self.force else self.manifest.fresh(image_id, ckey, "key")
-            if entry is not None:
-                self.manifest.record(image_id, dict(entry, source_key=skey))
-                return ImageOutcome(spec.id, frame, "cached", time.perf_counter() - t0, kind="frame")
-            from pipeline.render import render_image, write_png
-
-            rgb, _, timings = render_image(stage, self.preset, seed, spec.title)
-            files = frame_paths(self.preset.key, spec.id, frame, self.root)
-            files["png"].parent.mkdir(parents=True, exist_ok=True)
-            tw = time.perf_counter()
-            write_png(files["png"], rgb)
-            timings["write"] = time.perf_counter() - tw + timings.pop("overlay")
-            timings["geometry"] = geometry_s
-            self.manifest.record(image_id, {
-                "figure": spec.id, "frame": frame, "t": spec.frame_t(frame), "title": spec.title,
-                "key": ckey, "source_key": skey, "preset": self.preset.key, "variant": self.variant,
-                "versions": versions(), "seed": seed,
-                "files": {k: str(p.relative_to(self.manifest.path.parent)) for k, p in files.items()},
-                "timings": {k: round(v, 4) for k, v in timings.items()},
-            })
-            return ImageOutcome(spec.id, frame, "rendered", time.perf_counter() - t0, timings, kind="frame")
+            made = self.make(spec, kind, index, self.known_key(spec, kind, index))
+            outcome = self.commit(spec, kind, index, skey, made)
+            outcome.seconds = time.perf_counter() - t0
+            return outcome
         except KeyboardInterrupt:
             raise
         except Exception:
-            return ImageOutcome(spec.id, frame, "failed", time.perf_counter() - t0, error=traceback.format_exc(),
-                                kind="frame")
+            return ImageOutcome(spec.id, index, "failed", time.perf_counter() - t0, error=traceback.format_exc(),
+                                kind=kind)
+
+    def commit(self, spec: FigureSpec, kind: str, index: int, skey: str, made: Made, worker: str = "") -> ImageOutcome:
+        """Record a made image in the manifest (its files are in place under `root`): the one writer of entries.
+
+        A `cached` image keeps its entry, now under source key `skey`; a rendered one gets a new entry
+        with its keys, files (sizes and hashes), variant, versions, seed and timings.
+        """
+        image_id = self.image_id(spec, kind, index)
+        if made.cached:
+            entry = self.manifest.fresh(image_id, made.key, "key")
+            if entry is None:
+                raise RuntimeError(f"{image_id}: its cache entry changed while it was checked; build again")
+            self.manifest.record(image_id, dict(entry, source_key=skey))
+            return ImageOutcome(spec.id, index, "cached", made.seconds, kind=kind, worker=worker)
+        where = {"frame": index, "t": spec.frame_t(index)} if kind == "frame" else {"step": index + 1}
+        entry = {
+            "figure": spec.id, **where, "title": spec.title, "key": made.key, "source_key": skey,
+            "preset": self.preset.key, "variant": made.variant, "versions": versions(), "seed": made.seed,
+            "files": {k: str(p.relative_to(self.manifest.path.parent)) for k, p in made.files.items()},
+            "timings": {k: round(v, 4) for k, v in made.timings.items()},
+        }
+        if worker:
+            entry["rendered_on"] = worker
+        self.manifest.record(image_id, entry)
+        return ImageOutcome(spec.id, index, "rendered", made.seconds, made.timings, kind=kind, worker=worker)
 
     def video_key(self, spec: FigureSpec, frames: list[int]) -> str | None:
         """Hash of the frames' recorded PNG hashes and the encoder settings; None while a frame is missing."""
@@ -348,70 +500,6 @@ class Builder:
         except Exception:
             return ImageOutcome(spec.id, 0, "failed", time.perf_counter() - t0, error=traceback.format_exc(),
                                 kind="video")
-
-    def _one(self, spec: FigureSpec, step: int, skey: str) -> ImageOutcome:
-        image_id = Manifest.image_id(spec.id, step)
-        if not self.force and self.manifest.fresh(image_id, skey, "source_key"):
-            return ImageOutcome(spec.id, step, "cached")
-        self.on_start(spec.id, f"step {step + 1}")
-        t0 = time.perf_counter()
-        try:
-            tg = time.perf_counter()
-            stage = spec.stage(step)
-            geometry_s = time.perf_counter() - tg
-            self._select_variant()
-            ckey = self.content_key(spec, stage)
-            entry = None if self.force else self.manifest.fresh(image_id, ckey, "key")
-            if entry is not None:
-                self.manifest.record(image_id, dict(entry, source_key=skey))
-                return ImageOutcome(spec.id, step, "cached", time.perf_counter() - t0)
-            timings = self._render(spec, step, stage)
-            timings["geometry"] = geometry_s
-            paths = image_paths(self.preset.key, spec.id, step, self.root)
-            self.manifest.record(
-                image_id,
-                {
-                    "figure": spec.id,
-                    "step": step + 1,
-                    "title": spec.title,
-                    "key": ckey,
-                    "source_key": skey,
-                    "preset": self.preset.key,
-                    "variant": self.variant,
-                    "versions": versions(),
-                    "seed": seed_of(spec.id, step),
-                    "files": {k: str(p.relative_to(self.manifest.path.parent)) for k, p in paths.items()},
-                    "timings": {k: round(v, 4) for k, v in timings.items()},
-                },
-            )
-            return ImageOutcome(spec.id, step, "rendered", time.perf_counter() - t0, timings)
-        except KeyboardInterrupt:
-            raise
-        except Exception:
-            return ImageOutcome(spec.id, step, "failed", time.perf_counter() - t0, error=traceback.format_exc())
-
-    def _select_variant(self) -> None:
-        """Load the renderer; should it pick another variant than planned, key with the real one."""
-        from pipeline.render import select_variant
-
-        actual = select_variant()
-        if actual != self.variant:
-            self.variant = actual
-            self._common = (self._common[0], actual, self._common[2])
-
-    def _render(self, spec: FigureSpec, step: int, stage) -> dict:
-        from pipeline.render import render_image, write_exr, write_png
-
-        rgb, result, timings = render_image(stage, self.preset, seed_of(spec.id, step), spec.image_title(step))
-        paths = image_paths(self.preset.key, spec.id, step, self.root)
-        paths["png"].parent.mkdir(parents=True, exist_ok=True)
-        tw = time.perf_counter()
-        with ThreadPoolExecutor(max_workers=1) as pool:  # EXR compression and PNG encoding overlap
-            exr = pool.submit(write_exr, paths["exr"], result)
-            write_png(paths["png"], rgb)
-            exr.result()
-        timings["write"] = time.perf_counter() - tw + timings.pop("overlay")
-        return timings
 
 
 def build_figures(specs: list[FigureSpec], preset, *, force: bool = False, progress: str = "auto",
