@@ -7,6 +7,7 @@ below (`figures.discover`, `executor.build_figures`, `compare`, `deck`); it hold
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 
@@ -24,6 +25,8 @@ EPILOG = """examples:
   python -m pipeline video part1/belt_trick -q ci   a multi-step figure as an MP4
   python -m pipeline video part2/rotation_line_motion -q draft   an animation's MP4
   python -m pipeline build 'part2/*_motion' -q anim_ci --frames 0:4   some frames of animations
+  python -m pipeline build -q ci --workers 2        on a local Dask cluster of 2 processes
+  python -m pipeline build --scheduler tcp://10.0.0.5:8786   on a running Dask cluster
   python -m pipeline clean -q ci                    remove the ci outputs
 """
 
@@ -37,6 +40,37 @@ def _quality(parser: argparse.ArgumentParser, default: str = "final") -> None:
 
 def _progress(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true", help="plain log lines instead of a progress bar")
+
+
+def _cluster(parser: argparse.ArgumentParser) -> None:
+    g = parser.add_mutually_exclusive_group()
+    g.add_argument("--workers", metavar="N", type=_positive,
+                   help="render on a local Dask cluster of N worker processes (Dr.Jit threads: cores / N)")
+    g.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                   help="render on the workers of a running Dask scheduler (default: $DASK_SCHEDULER_ADDRESS; "
+                        "README.md, 'Distributed builds')")
+
+
+def _positive(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"--workers takes a positive number of worker processes, not {text!r}")
+    return n
+
+
+def _runner(args):
+    """The DaskRunner of --workers / --scheduler / $DASK_SCHEDULER_ADDRESS, or None (the serial build)."""
+    import os
+
+    scheduler = args.scheduler or (None if args.workers else os.environ.get("DASK_SCHEDULER_ADDRESS") or None)
+    if not args.workers and not scheduler:
+        return None
+    from pipeline.distributed import DaskRunner
+
+    return DaskRunner(workers=args.workers, scheduler=scheduler)
 
 
 def _frame_range(text: str) -> tuple[int | None, int | None]:
@@ -72,6 +106,7 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--force", action="store_true", help="re-render even when the cache is fresh")
     b.add_argument("--frames", metavar="A:B", type=_frame_range,
                    help="animations: only frames A <= k < B (0-based, as in frameNNN.png; A: or :B open)")
+    _cluster(b)
     _progress(b)
     d = sub.add_parser("diff", help="render at the ci preset and compare with tests/reference (HTML report)")
     d.add_argument("patterns", nargs="*", help="figure ids or glob patterns (default: all)")
@@ -88,6 +123,7 @@ def _parser() -> argparse.ArgumentParser:
     dk.add_argument("--slides", help="folder with the partN.md slide files (default: scenes/)")
     dk.add_argument("--out", help="output folder (default: figures/deck)")
     dk.add_argument("--check", action="store_true", help="only check the slides (ids, steps, LaTeX)")
+    _cluster(dk)
     _progress(dk)
     v = sub.add_parser("video", help="render (through the cache) an animation, or a multi-step figure as a "
                                      "cross-fade, and write it as an MP4")
@@ -145,6 +181,7 @@ def _progress_mode(args) -> str:
 
 
 def _build(args, specs, import_errors) -> int:
+    from pipeline.distributed import ClusterError
     from pipeline.executor import build_figures
 
     try:
@@ -155,9 +192,15 @@ def _build(args, specs, import_errors) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     try:
-        report = build_figures(specs, preset, force=args.force, progress=_progress_mode(args),
-                               import_errors=import_errors, frame_range=args.frames)
-    except OSError as exc:
+        runner = _runner(args)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    try:
+        with runner or contextlib.nullcontext():
+            report = build_figures(specs, preset, force=args.force, progress=_progress_mode(args),
+                                   import_errors=import_errors, frame_range=args.frames, runner=runner)
+    except (OSError, ClusterError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     if report is None:
@@ -285,11 +328,18 @@ def _diff_frames(specs, report) -> list[str]:
 
 def _deck(args) -> int:
     from pipeline.deck import DeckError, build_deck
+    from pipeline.distributed import ClusterError
+    from pipeline.executor import building_on
 
     try:
         parts = [int(p) for p in args.parts.split(",")] if args.parts else None
     except ValueError:
         print(f"error: --parts takes part numbers like 1 or 1,3, not {args.parts!r}", file=sys.stderr)
+        return 2
+    try:
+        runner = _runner(args)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
         return 2
     try:
         if args.check:
@@ -299,8 +349,12 @@ def _deck(args) -> int:
             print(f"slides ok: {prep.stats.slides} slides, {prep.stats.equations} equations, "
                   f"{len(prep.used)} figures")
             return 0
-        build_deck(args.quality, out=args.out, slides_dir=args.slides, parts=parts, pdf=args.pdf,
-                   plain=args.no_progress, handout=args.handout)
+        with runner or contextlib.nullcontext(), building_on(runner):
+            build_deck(args.quality, out=args.out, slides_dir=args.slides, parts=parts, pdf=args.pdf,
+                       plain=args.no_progress, handout=args.handout)
+    except ClusterError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
     except DeckError as exc:
         print(f"error: {exc}\nnothing was written to the deck folder", file=sys.stderr)
         return 1

@@ -8,6 +8,7 @@ is keyed on the frames' hashes and re-encoded only when one of them changed.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import time
@@ -502,9 +503,23 @@ class Builder(ImageMaker):
                                 kind="video")
 
 
+_RUNNER: list = [None]  # the runner build_figures uses when given none (see `building_on`)
+
+
+@contextlib.contextmanager
+def building_on(runner):
+    """Inside the block, `build_figures` calls without a `runner` use `runner` (the CLI's `deck --workers`:
+    the deck builds its figures through build_figures).  None: the serial build."""
+    old, _RUNNER[0] = _RUNNER[0], runner
+    try:
+        yield runner
+    finally:
+        _RUNNER[0] = old
+
+
 def build_figures(specs: list[FigureSpec], preset, *, force: bool = False, progress: str = "auto",
                   import_errors: dict[str, str] | None = None, root: Path | None = None,
-                  frame_range: tuple[int | None, int | None] | None = None) -> BuildReport | None:
+                  frame_range: tuple[int | None, int | None] | None = None, runner=None) -> BuildReport | None:
     """Render the stale images of `specs` at `preset`, with progress and a one-line summary on stderr.
 
     The one entry point for building figures: the CLI, the deck and the image regression call it.
@@ -526,6 +541,9 @@ def build_figures(specs: list[FigureSpec], preset, *, force: bool = False, progr
     frame_range : (int or None, int or None), optional
         Render only the animation frames a <= k < b (0-based; None: open end).  The video is
         encoded once every frame of the preset is there.
+    runner : pipeline.distributed.DaskRunner, optional
+        Make the stale images on Dask workers (this process still writes every file and the
+        manifest).  Default: the one `building_on` set, else none -- the serial in-process build.
 
     Returns
     -------
@@ -545,6 +563,7 @@ def build_figures(specs: list[FigureSpec], preset, *, force: bool = False, progr
     if progress not in ("auto", "bar", "plain", "quiet"):
         raise ValueError(f"progress must be 'auto', 'bar', 'plain' or 'quiet', not {progress!r}")
     import_errors = dict(import_errors or {})
+    runner = runner if runner is not None else _RUNNER[0]
     console = Console(stderr=True, quiet=progress == "quiet")
     bar = progress == "bar" or (progress == "auto" and console.is_terminal)
     plain = progress == "plain" or (progress == "auto" and not bar)
@@ -558,6 +577,9 @@ def build_figures(specs: list[FigureSpec], preset, *, force: bool = False, progr
     def on_start(fig_id, what):
         bar_ui.update(task, description=f"{fig_id} {what}")
 
+    def on_progress(text):  # a distributed build: done / in flight / per worker
+        bar_ui.update(task, description=text)
+
     def on_image(o):
         if o.kind != "video":
             bar_ui.advance(task)
@@ -569,7 +591,8 @@ def build_figures(specs: list[FigureSpec], preset, *, force: bool = False, progr
             left = done["total"] - done["n"]
             eta = f"  eta ≤{left * done['rendered_s'] / done['rendered']:.0f}s" \
                 if o.kind == "frame" and done["rendered"] and left else ""
-            console.print(f"  {o.status:8s} {o.fig_id} {o.what}  {o.seconds:6.1f}s{eta}")
+            on = f"  on {o.worker}" if o.worker else ""
+            console.print(f"  {o.status:8s} {o.fig_id} {o.what}  {o.seconds:6.1f}s{eta}{on}")
         if o.status == "failed" and o.error and not o.error.startswith("skipped"):
             bar_ui.console.print(f"[red]failed[/red] {o.fig_id} {o.what}:\n{o.error}")
 
@@ -577,7 +600,7 @@ def build_figures(specs: list[FigureSpec], preset, *, force: bool = False, progr
     try:
         with bar_ui:
             builder = Builder(preset, root=root, force=force, on_image=on_image, on_start=on_start,
-                              frame_range=frame_range)
+                              frame_range=frame_range, runner=runner, on_progress=on_progress)
             done["total"] = builder.planned(specs)
             bar_ui.update(task, total=done["total"])
             report = builder.build(specs)
@@ -596,6 +619,8 @@ def build_figures(specs: list[FigureSpec], preset, *, force: bool = False, progr
         f"{preset.key} [{report.variant}]: {rendered} rendered{anim}, {cached} cached, {failed} failed "
         f"in {time.perf_counter() - t0:.1f}s; manifest {builder.manifest.path}", markup=False, highlight=False
     )
+    if runner is not None and runner.stats.workers:
+        console.print(runner.stats.line(), markup=False, highlight=False)
     if report.failed_figures:
         console.print(f"[red]failed figures:[/red] {', '.join(report.failed_figures)}")
     return report
