@@ -5,16 +5,21 @@ STAMP   := .venv/.installed
 QUALITY ?= final
 FIG     ?=
 ARGS    ?=
+WORKERS ?=
+SCHEDULER ?=
+# --workers N: a local Dask cluster of N processes; --scheduler ADDR: a running one (README, 'Distributed builds')
+CLUSTER := $(if $(WORKERS),--workers $(WORKERS)) $(if $(SCHEDULER),--scheduler $(SCHEDULER))
 
 .PHONY: help setup figures deck deck-pdf test unit diff update-refs bench lint clean
 
 help:
 	@echo "make figures [FIG=part1/euler_axis] [QUALITY=ci|draft|final]   render what is stale"
+	@echo "  ... [WORKERS=2 | SCHEDULER=tcp://host:8786]                   on a Dask cluster (figures and deck)"
 	@echo "make deck [QUALITY=ci|draft|final] [ARGS='--parts 1']             slide deck: figures/deck/index.html"
 	@echo "make deck-pdf [QUALITY=...] [HANDOUT=1]                        ... and figures/deck/deck.pdf (+ deck-handout.pdf)"
 	@echo "make test                                                      unit tests + image diffs (sets up .venv)"
 	@echo "make diff | make update-refs [FIG=...]                         image regression / accept references"
-	@echo "make bench                                                     benchmarks (algebra, render, build, deck, animation)"
+	@echo "make bench                                                     benchmarks (algebra, render, build, deck, animation, dask)"
 	@echo "make lint | make clean | make setup"
 
 setup: $(STAMP)
@@ -23,18 +28,18 @@ $(STAMP): requirements.lock pyproject.toml scripts/bootstrap.sh
 	@bash scripts/bootstrap.sh
 
 figures: $(STAMP)
-	@$(PYTHON) -m pipeline build $(FIG) --quality $(QUALITY) $(ARGS)
+	@$(PYTHON) -m pipeline build $(FIG) --quality $(QUALITY) $(CLUSTER) $(ARGS)
 
 # The slide deck: scenes/partN.md -> figures/deck/index.html (offline HTML), building the
 # figures it needs through the cache (QUALITY=ci for a quick deck; syntax: pipeline/deck/README.md).
 # deck-pdf also prints figures/deck/deck.pdf with headless Chromium: bootstrap.sh installs
 # Debian's chromium where it runs as root with apt, and says what is missing otherwise.
 deck: $(STAMP)
-	@$(PYTHON) -m pipeline deck --quality $(QUALITY) $(ARGS)
+	@$(PYTHON) -m pipeline deck --quality $(QUALITY) $(CLUSTER) $(ARGS)
 
 deck-pdf: $(STAMP)
 	@bash scripts/bootstrap.sh
-	@$(PYTHON) -m pipeline deck --quality $(QUALITY) --pdf $(if $(HANDOUT),--handout) $(ARGS)
+	@$(PYTHON) -m pipeline deck --quality $(QUALITY) --pdf $(if $(HANDOUT),--handout) $(CLUSTER) $(ARGS)
 
 # The whole suite: unit tests, then every figure rendered at the ci preset and
 # compared with tests/reference (report: figures/diff/index.html).
@@ -58,6 +63,7 @@ bench: $(STAMP)
 	@$(PYTHON) bench/bench_build.py
 	@$(PYTHON) bench/bench_deck.py
 	@$(PYTHON) bench/bench_anim.py
+	@$(PYTHON) bench/bench_dask.py
 
 lint: $(STAMP)
 	@$(PYTHON) -m ruff check .

@@ -379,7 +379,7 @@ class DaskRunner:
                     done = []
                 for f in done:
                     u = pending.pop(f)
-                    u.result = self._result(f)
+                    u.result, u.future = self._result(f), None  # the worker may forget the bytes now
                     advance((u.spec.id, u.kind))
                 for f in [f for f, u in pending.items() if state[(u.spec.id, u.kind)]["failed"]]:
                     u = pending.pop(f)  # cancelled: its chain already reported it as skipped

@@ -29,8 +29,8 @@ LAYERS = {
     "geometry": ("pipeline.geometry",),
     "stage": ("pipeline.stage",),
     "render": ("pipeline.render",),
-    "figures/cache": ("pipeline.figures", "pipeline.cache", "pipeline.executor", "pipeline.scene",
-                      "pipeline.lint"),
+    "figures/cache": ("pipeline.figures", "pipeline.cache", "pipeline.executor", "pipeline.distributed",
+                      "pipeline.scene", "pipeline.lint"),
     "deck/compare": ("pipeline.deck", "pipeline.compare"),
     "cli": ("pipeline.cli", "pipeline.__main__"),
 }
