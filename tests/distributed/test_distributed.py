@@ -20,7 +20,7 @@ import pytest
 
 from pipeline.cache import Manifest
 from pipeline.distributed import ClusterError, DaskRunner
-from pipeline.executor import Builder, build_figures, image_paths
+from pipeline.executor import Builder, build_figures, building_on, image_paths
 from pipeline.figures import discover
 from pipeline.presets import get_preset
 from pipeline.render import planned_variant
@@ -147,9 +147,14 @@ def test_a_no_op_build_never_contacts_the_cluster(tmp_path):
     nowhere = DaskRunner(scheduler="tcp://127.0.0.1:9", timeout=2)  # nothing listens there
     again = Builder(TINY, root=out, runner=nowhere).build([s])
     assert again.count("cached") == 1 and nowhere.client is None
+    with building_on(nowhere):  # how the deck's build_figures calls get the CLI's runner
+        assert build_figures([s], TINY, root=out, progress="quiet").count("cached") == 1
+    assert nowhere.client is None
     Path(s.source_file).write_text("# edited: now stale\n")
     with pytest.raises(ClusterError, match="cannot reach the scheduler at tcp://127.0.0.1:9"):
-        Builder(TINY, root=out, runner=nowhere).build([s])
+        with building_on(nowhere):
+            build_figures([s], TINY, root=out, progress="quiet")
+    assert no_temp_files(out)
 
 
 def test_a_worker_with_another_variant_is_refused(tmp_path):
