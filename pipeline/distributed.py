@@ -273,12 +273,18 @@ class DaskRunner:
     def close(self) -> None:
         """Disconnect, and stop the LocalCluster this runner started (a running scheduler is left running)."""
         client, cluster, self.client, self.cluster = self.client, self.cluster, None, None
-        with contextlib.suppress(Exception):
-            if client is not None:
-                client.close(timeout=10)
-        with contextlib.suppress(Exception):
-            if cluster is not None:
-                cluster.close(timeout=10)
+        log = logging.getLogger("distributed")
+        level = log.level
+        log.setLevel(logging.CRITICAL)  # connections closing mid-heartbeat are expected here, not news
+        try:
+            with contextlib.suppress(Exception):
+                if client is not None:
+                    client.close(timeout=10)
+            with contextlib.suppress(Exception):
+                if cluster is not None:
+                    cluster.close(timeout=10)
+        finally:
+            log.setLevel(level)
 
     def connect(self, variant: str):
         """Start or reach the cluster and check every worker against the client; the `distributed.Client`."""
@@ -291,8 +297,8 @@ class DaskRunner:
             if self.workers:
                 threads = os.environ.get("PIPELINE_THREADS") or str(max(1, (os.cpu_count() or 1) // self.workers))
                 self.cluster = distributed.LocalCluster(
-                    n_workers=self.workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                    silence_logs=logging.ERROR, env={"PIPELINE_THREADS": threads})
+                    n_workers=self.workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                    silence_logs=logging.CRITICAL, env={"PIPELINE_THREADS": threads})  # failures: per image
                 self.client = distributed.Client(self.cluster, timeout=self.timeout)
             else:
                 self.client = distributed.Client(self.scheduler, timeout=self.timeout)
@@ -408,7 +414,7 @@ class DaskRunner:
     @staticmethod
     def _result(future) -> dict:
         try:
-            return future.result()
+            return dict(future.result(), arrived=time.time())
         except Exception as exc:  # the worker died too often, refused it, or the scheduler went away
             return {"error": "".join(traceback.format_exception(exc)), "worker": ""}
 
@@ -423,7 +429,7 @@ class DaskRunner:
         if "error" in r:
             return ImageOutcome(u.spec.id, u.index, "failed", error=r["error"], kind=u.kind, worker=r["worker"])
         t0 = time.perf_counter()
-        transfer = max(0.0, time.time() - r["sent"])
+        transfer = max(0.0, r["arrived"] - r["sent"])
         made = r["made"]
         with _uninterrupted():
             try:

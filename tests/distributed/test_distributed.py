@@ -163,7 +163,7 @@ def test_a_worker_with_another_variant_is_refused(tmp_path):
     other = "scalar_rgb" if planned_variant() == "llvm_ad_rgb" else "llvm_ad_rgb"
     s = spec(tmp_path, "refused", small_stage)
     out = tmp_path / "figures"
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None,
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=":0",
                                   env={"PIPELINE_VARIANT": other}) as cluster:
         with DaskRunner(scheduler=cluster.scheduler_address) as r:
             with pytest.raises(ClusterError, match="refusing the cluster") as err:
