@@ -24,7 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 # 'part1/*' has 32 steps and 'part4/*' 16 at the ci preset (the animation there renders no frames at ci).
 DEFAULT = ["part1/*", "part4/*"]
-SUMMARY = re.compile(r"(\d+) rendered.*?in ([\d.]+)s")
+SUMMARY = re.compile(r"\]: (\d+) rendered.*? in ([\d.]+)s")
 CLUSTER = re.compile(r"connected in ([\d.]+)s\); per image pack ([\d.]+) ms, transfer ([\d.]+) ms, store ([\d.]+) ms")
 
 
