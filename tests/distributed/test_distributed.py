@@ -179,14 +179,19 @@ def _free_scheduler(tmp_path, env):
     log = open(tmp_path / "dask.log", "w")
     procs = [subprocess.Popen([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
                                "--scheduler-file", str(sfile)], cwd=ROOT, env=env, stdout=log, stderr=log)]
-    deadline = time.monotonic() + 60
-    while not sfile.exists() and time.monotonic() < deadline:
-        time.sleep(0.2)
-    address = json.loads(sfile.read_text())["address"]
+    deadline, address = time.monotonic() + 180, None
+    while address is None and time.monotonic() < deadline and procs[0].poll() is None:
+        try:
+            address = json.loads(sfile.read_text())["address"]
+        except (OSError, ValueError, KeyError):  # not written yet, or half written
+            time.sleep(0.2)
+    if address is None:
+        procs[0].kill()
+        pytest.fail("dask scheduler did not start:\n" + (tmp_path / "dask.log").read_text())
     for k in range(2):
         procs.append(subprocess.Popen([str(DASK), "worker", address, "--host", "127.0.0.1", "--nthreads", "1",
-                                       "--no-dashboard", "--name", f"w{k}"], cwd=ROOT, env=env, stdout=log,
-                                      stderr=log))
+                                       "--no-dashboard", "--no-nanny", "--name", f"w{k}"],
+                                      cwd=ROOT, env=env, stdout=log, stderr=log))
     return address, procs
 
 
