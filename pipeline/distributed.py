@@ -36,6 +36,9 @@ from pipeline.executor import ImageMaker, ImageOutcome, versions
 from pipeline.figures import FigureSpec
 from pipeline.files import atomic_write_bytes
 
+#: A worker makes each image in a temporary folder named so (then its pid): one a killed worker left is findable.
+WORKER_TMP_PREFIX = "vizquat-worker-"
+
 #: Environment variable naming a running scheduler (`--scheduler` overrides it), as Dask itself reads it.
 SCHEDULER_ENV = "DASK_SCHEDULER_ADDRESS"
 
@@ -173,7 +176,7 @@ def render_remote(job: RemoteImage) -> dict:
     _set_threads(job.threads)
     spec = _worker_spec(job.spec, job.modules_digest)
     try:
-        with tempfile.TemporaryDirectory(prefix="vizquat-worker-") as tmp:
+        with tempfile.TemporaryDirectory(prefix=f"{WORKER_TMP_PREFIX}{os.getpid()}-") as tmp:
             maker = ImageMaker(job.preset, Path(tmp), job.common[1], job.common)
             made = maker.make(spec, job.kind, job.index, job.known_key)
             t0 = time.perf_counter()

@@ -9,9 +9,11 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -19,7 +21,7 @@ import psutil
 import pytest
 
 from pipeline.cache import Manifest
-from pipeline.distributed import ClusterError, DaskRunner
+from pipeline.distributed import WORKER_TMP_PREFIX, ClusterError, DaskRunner
 from pipeline.executor import Builder, build_figures, building_on, image_paths
 from pipeline.figures import discover
 from pipeline.presets import get_preset
@@ -106,6 +108,8 @@ def test_a_worker_killed_mid_task_is_replaced_and_the_build_completes(tmp_path, 
     killed = int(marker.read_text())
     assert killed != os.getpid()
     assert not psutil.pid_exists(killed) or psutil.Process(killed).status() == psutil.STATUS_ZOMBIE  # it died
+    for left in Path(tempfile.gettempdir()).glob(f"{WORKER_TMP_PREFIX}{killed}-*"):  # the dead worker's folder
+        shutil.rmtree(left)
     assert [o.status for o in report.outcomes] == ["rendered"] * 2, [o.error for o in report.outcomes]
     assert outputs(tmp_path / "serial") == outputs(tmp_path / "cluster")
     assert Manifest(tmp_path / "cluster" / TINY.key / "manifest.json").damaged(Manifest.image_id(s.id, 1)) == []
