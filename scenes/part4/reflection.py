@@ -10,7 +10,7 @@ The normal leans towards the camera so the mirror is seen well open.
 import numpy as np
 
 from pipeline.algebra import clifford
-from pipeline.scene import Camera, Label, Stage, arrow, disc, figure, marker
+from pipeline.scene import Camera, Label, Stage, arrow, disc, figure
 
 from ._common import IMAGE, MIRROR_M, coords, unit, vec
 
@@ -19,11 +19,11 @@ _AZ, _EL = np.radians(VIEW_AZIMUTH), np.radians(VIEW_ELEVATION)
 _TOWARDS = np.array([np.cos(_EL) * np.cos(_AZ), np.cos(_EL) * np.sin(_AZ), np.sin(_EL)])
 _RIGHT = unit(np.cross(-_TOWARDS, [0.0, 0.0, 1.0]))
 _UP = np.cross(_RIGHT, -_TOWARDS)
-NORMAL = unit(0.74 * _RIGHT + 0.62 * _TOWARDS + 0.1 * _UP)  # the mirror's unit normal n
+NORMAL = unit(0.84 * _RIGHT + 0.5 * _TOWARDS + 0.1 * _UP)  # the mirror's unit normal n
 IN_MIRROR = unit(_UP - (_UP @ NORMAL) * NORMAL - 0.25 * np.cross(NORMAL, _UP))  # a direction in the mirror
-ALONG, ACROSS = 0.95, 0.75  # x = ALONG n + ACROSS IN_MIRROR
+ALONG, ACROSS = 1.5, 0.55  # x = ALONG n + ACROSS IN_MIRROR
 X = ALONG * NORMAL + ACROSS * IN_MIRROR  # the vector reflected
-MIRROR_RADIUS = 0.95
+MIRROR_RADIUS = 0.62
 
 
 def reflected():
@@ -52,7 +52,6 @@ def reflection():
             arrow((0, 0, 0), foot, radius=0.018, material="marker"),
             arrow(foot, X, radius=0.016, material="axis"),
             arrow(foot, r, radius=0.016, material="axis"),
-            marker(foot, radius=0.035),
         ],
         labels=[
             Label(r"$\mathbf{x}$", at=X + 0.18 * _RIGHT, colour="vector"),

@@ -101,7 +101,9 @@ def _path_shapes(turn):
     for tk in np.arange(0.5, turn / np.pi, 1.0) * np.pi:  # direction arrows at t = π/2, 3π/2, ...
         a, b = projections.ball(path(np.array([tk - 0.06, tk + 0.06])))[0]
         sign = projections.ball(path(tk))[1]
-        shapes.append(arrow(a, b + 0.08 * unit(b - a), radius=0.022, head_radius=0.06, material=HEMI[float(sign)]))
+        # dark, not the path's hemisphere colour: an arrowhead of the tube's own colour merges into it
+        shapes.append(arrow(a, b + 0.08 * unit(b - a), radius=0.022, head_radius=0.06, material="marker",
+                            name=f"direction[{HEMI[float(sign)]}]"))
     return shapes
 
 
@@ -130,7 +132,7 @@ def _spin3(step):
         Label(r"$\hat{\mathbf{m}}$", at=TRIAD_AT + 1.42 * TURN_AXIS, colour="axis"),
         Label(r"$2\pi$" if step == 0 else r"$4\pi$", colour="angle",
               at=arc_midpoint(TURN_AXIS, np.pi, radius=0.62, center=TRIAD_AT - 0.35 * TURN_AXIS,
-                              start=frame[:, 0], outset=0.2)),
+                              start=frame[:, 0], outset=0.2 if step == 0 else 0.34)),
         Label(r"$\rho(R) = \rho(-R)$", at=TRIAD_AT + (0, 0, -1.25), colour="ink"),
         Label(r"Spin(3) $\cong S^3$", at=(0.0, 0.0, -1.3), colour="ink"),
     ]
