@@ -8,8 +8,9 @@ read off.  Seen from above, with the transported N (and its stripe) on top of th
 Step 1: a plane S-curve (a sine wave): the Frenet normal jumps to the other side at the
 inflection, the transported normal never moves.  Step 2: a space curve grown from a curvature
 that changes sign and a constant torsion τ: the Frenet normal turns away from the transported one
-about T, the angle growing as τs (its stripe slides off the top of the tube to the side), and
-still jumps by a half turn at the inflection.
+about T, the angle growing as τs (its stripe slides off the top of the tube to the side; a
+translucent magenta fin, the fan from the transported to the Frenet N at every point before κ = 0,
+widens along the curve), and still jumps by a half turn at the inflection.
 """
 
 import numpy as np
@@ -24,6 +25,8 @@ from pipeline.scene import (
     frame_tube,
     frames,
     great_circle,
+    grid_surface,
+    palette,
 )
 
 from ._common import STRIPE, laid_out
@@ -78,6 +81,22 @@ def relative_angle(fr, pt):
     """The angle (n,) about T from the transported N to the Frenet N, in [0, 2π)."""
     return np.arctan2(np.sum(fr[:, :, 1] * pt[:, :, 2], axis=1), np.sum(fr[:, :, 1] * pt[:, :, 1], axis=1)) % (
         2 * np.pi)
+
+
+FIN = palette.Material("plastic", palette.ANGLE, roughness=0.4, opacity=0.45)
+FIN_RADIUS = RADIUS + 0.55 * ARROW
+
+
+def turn_fin(points, fr, pt, i0, fan=9):
+    """The angle about T from the transported N to the Frenet N, drawn along the curve up to κ = 0:
+    at each sample the fan of directions between them, FIN_RADIUS out from the tube's axis.  Seen
+    from above it is a translucent fin whose width (FIN_RADIUS sin τs) grows along the curve."""
+    rel = relative_angle(fr[:i0], pt[:i0])
+    rel = np.where(rel > np.pi, rel - 2 * np.pi, rel)
+    a = rel[:, None] * np.linspace(0.0, 1.0, fan)[None, :]
+    n, b = pt[:i0, :, 1], pt[:i0, :, 2]
+    d = np.cos(a)[..., None] * n[:, None, :] + np.sin(a)[..., None] * b[:, None, :]
+    return grid_surface(points[:i0, None, :] + FIN_RADIUS * d, material=FIN, name="frenet turn")
 
 
 def arrow_samples(n):
@@ -137,9 +156,11 @@ def frenet_vs_parallel(step):
     ]
     if step == 1:  # the angle from the transported N to the Frenet N, read off at samples before κ = 0
         rel = np.degrees(relative_angle(fr, pt))
+        objects.append(turn_fin(back, fr, pt, i0))
         for i in [i for i in samples if i < i0]:
             tip = back[i] + (RADIUS + ARROW) * fr[i][:, 1]
             labels.append(Label(f"{rel[i]:.0f}°", at=tip, colour="angle", size=0.7, offset=(0.0, -0.9)))
+
     caption = ("a plane S-curve: at κ = 0 the Frenet N jumps across; the transported N (slate) stays"
                if step == 0 else
                f"τ = {TAU}: Frenet N turns from the transported N (slate) by τs, flips at κ = 0")

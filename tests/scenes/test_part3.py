@@ -137,6 +137,20 @@ def test_frenet_vs_parallel_reads_off_the_angle_tau_s_before_the_inflection():
         # ... is tau s (the frames start together at s = 0), and that is what the label says
         assert abs(angle - np.degrees(m.TAU * m.SPACE_S[i])) < 0.5
         assert lab.text == f"{np.degrees(m.TAU * m.SPACE_S[i]):.0f}°" or abs(float(lab.text[:-1]) - angle) <= 0.5
+    # the same angle drawn along the curve: a fin, at each sample before κ = 0 the fan from the transported
+    # N to the Frenet N about T, at a fixed distance from the tube's axis; its outer edge is the Frenet N
+    (fin,) = [s for s in stage.objects if s.name == "frenet turn"]
+    v = np.asarray(fin.mesh.vertices).reshape(i0, -1, 3) - back[:i0, None, :]
+    T = pt[:i0, :, 0]  # (the transported frames' T: the Frenet T to O(h) at the ends)
+    assert np.abs(np.einsum("nkj,nj->nk", v, T)).max() < 1e-12  # each fan in the plane ⊥ T
+    np.testing.assert_allclose(np.linalg.norm(v, axis=2), m.FIN_RADIUS, atol=1e-12)
+    np.testing.assert_allclose(v[:, 0] / m.FIN_RADIUS, pt[:i0, :, 1], atol=1e-12)  # from the transported N
+    np.testing.assert_allclose(v[1:, -1] / m.FIN_RADIUS, fr[1:i0, :, 1], atol=1e-2)  # to the Frenet N (inside)
+    # the fan's angle is τs (rodrigues about T from the transported N, an independent construction)
+    s_ = m.SPACE_S[:i0]
+    n_p, b_p = pt[:i0, :, 1], pt[:i0, :, 2]
+    expect = np.cos(m.TAU * s_)[:, None] * n_p + np.sin(m.TAU * s_)[:, None] * b_p
+    assert np.abs(v[:, -1] / m.FIN_RADIUS - expect).max() < 1e-2
 
 
 def test_frenet_frames_follow_the_torsion_on_the_space_curve():
