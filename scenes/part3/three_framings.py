@@ -21,10 +21,10 @@ from pipeline.scene import Camera, Label, Stage, arrow, figure, frame_tube, fram
 from ._common import STRIPE, ball_curve, ball_points, ball_shell
 
 SAMPLES = 200  # even: no sample at the inflection t = 0
-CURVE_AT = np.array([-2.0, 0.0, 0.0])
+CURVE_AT = np.array([-2.3, 0.0, 0.0])
 SPACING = 1.25
-BALL_AT = np.array([2.05, 0.0, 0.0])
-BALL = 1.7
+BALL_AT = np.array([2.45, 0.0, 0.0])
+BALL = 2.25
 RADIUS = 0.06
 NAMES = ("frenet", "geodesic", "parallel")
 TITLES = ("Frenet", "geodesic reference", "parallel transport")
@@ -81,10 +81,10 @@ def three_framings():
         # every quaternion curve halts and turns back at the inflection (kappa = 0: the frame's rate
         # vanishes there and changes sign), so each is drawn as two tubes, split there
         for a, b in ((0, flip + 1), (flip + 1, SAMPLES)):
-            objects.append(ball_curve(q[a:b], BALL_AT, BALL, radius=0.022, material=name, hemispheres=False))
+            objects.append(ball_curve(q[a:b], BALL_AT, BALL, radius=0.036, material=name, hemispheres=False))
     a, b, _ = jump()
     arc = quat.slerp(a, b, np.linspace(0.0, 1.0, 40))
-    objects.append(ball_curve(arc, BALL_AT, BALL, radius=0.012, material="angle", hemispheres=False))
+    objects.append(ball_curve(arc, BALL_AT, BALL, radius=0.018, material="angle", hemispheres=False))
     mid = ball_points(arc[20:21], BALL_AT, BALL)[0]
     labels.append(Label(r"flip: $q \to q\,i$", at=mid, colour="angle", size=0.8, offset=(0.0, 1.0)))
     labels.append(Label("inflection", at=CURVE_AT + pts[flip] + (0.0, 0.0, SPACING - 0.3), colour="ink", size=0.7))
