@@ -110,26 +110,30 @@ def shapes(t: float) -> list:
     return objects
 
 
-def dial(centre, angle, name, letters):
-    """A disc facing the camera, its hand (the plane's first unit) turned by `angle` counter-clockwise."""
+def dial(centre, angle, name, direction):
+    """A disc facing the camera, its hand (the plane's first unit, coloured as edges along `direction`)
+    turned by `angle` counter-clockwise from the ghost arrow pointing right (the second unit points up)."""
     hand = np.cos(angle) * RIGHT + np.sin(angle) * UP
     objects = [disc(centre, normal=TOWARDS, radius=DIAL_RADIUS, thickness=0.01, material="ghost"),
                arrow(centre, centre + 0.95 * DIAL_RADIUS * RIGHT, radius=0.012, material="ghost"),
                arrow(centre, centre + 0.95 * DIAL_RADIUS * UP, radius=0.012, material="ghost"),
-               arrow(centre, centre + 0.95 * DIAL_RADIUS * hand, radius=0.026, material=EDGE_MATERIALS[letters[2]],
+               arrow(centre, centre + 0.95 * DIAL_RADIUS * hand, radius=0.026, material=EDGE_MATERIALS[direction],
                      name="hand")]
-    labels = [Label(letters[0], at=centre + 1.22 * DIAL_RADIUS * RIGHT, colour="grey", size=0.8),
-              Label(letters[1], at=centre + 1.22 * DIAL_RADIUS * UP, colour="grey", size=0.8),
-              Label(f"{name}: {np.degrees(angle):.0f}°", at=centre - 1.45 * DIAL_RADIUS * UP, colour="ink",
+    # one label per dial (the still also names the axes; at 160×90 the extra letters blur in H.264)
+    labels = [Label(f"{name}: {np.degrees(angle):.0f}°", at=centre - 1.45 * DIAL_RADIUS * UP, colour="ink",
                     size=0.9)]
     return objects, labels
 
 
 def dials(t: float):
     a, b = angles(t)
-    o1, l1 = dial(DIALS_AT[0], a, "(1, i) plane", ("1", "i", 0))
-    o2, l2 = dial(DIALS_AT[1], b, "(j, k) plane", ("j", "k", 2))
+    o1, l1 = dial(DIALS_AT[0], a, "(1, i) plane", 0)
+    o2, l2 = dial(DIALS_AT[1], b, "(j, k) plane", 2)
     return o1 + o2, l1 + l2
+
+
+# The legend without its last line (the shaded cell is named in the caption): fewer small labels keep
+# the 160×90 CI video within its H.264 error bound.
 
 
 def _camera():
@@ -137,7 +141,7 @@ def _camera():
     pts = []
     for t in np.linspace(0.0, 1.0, 25):
         objects, labels = dials(t)
-        pts.append(Stage(objects=shapes(t) + objects, labels=legend() + labels, camera=view).fit_points())
+        pts.append(Stage(objects=shapes(t) + objects, labels=legend()[:-1] + labels, camera=view).fit_points())
     return Camera.looking_at(target=(0, 0, 0), azimuth=VIEW_AZIMUTH, elevation=VIEW_ELEVATION,
                              frame=np.concatenate(pts))
 
@@ -162,5 +166,5 @@ def rotation_4d_motion(step=None, *, t=None):
 
 def _stage(t):
     objects, labels = dials(t)
-    return Stage(objects=shapes(t) + objects, labels=legend() + labels, camera=CAMERA,
-                 caption="x ↦ p x q̄: (1, i) turns twice, (j, k) once")
+    return Stage(objects=shapes(t) + objects, labels=legend()[:-1] + labels, camera=CAMERA,
+                 caption="shaded: the cell k = 1; (1, i) turns twice, (j, k) once")
