@@ -16,15 +16,27 @@ from dataclasses import replace
 import numpy as np
 
 from pipeline.algebra import optimal, quaternion
-from pipeline.scene import Label, Stage, arrow, curve_tube, figure, frame_tube, marker, steady_arc, steady_studio_bounds
+from pipeline.scene import (
+    Label,
+    Stage,
+    arrow,
+    curve_tube,
+    figure,
+    frame_tube,
+    great_circle,
+    marker,
+    steady_arc,
+    steady_studio_bounds,
+)
 
-from ._common import STRIPE, ball_points, ball_shell
+from ._common import STRIPE, ball_points
 from .optimal_closed_framing import (
     ARROW,
     BALL,
     BALL_AT,
     KNOT_AT,
     RADIUS,
+    VIEW,
     arrow_samples,
     camera,
     depth_colours,
@@ -79,7 +91,10 @@ def _parts(t: float):
     objects = [
         *frame_tube(pts, fr[:-1], radius=RADIUS, closed=True, material="optimal"),
         *frame_tube(loop + RADIUS * fr[:, :, 1], fr, radius=0.3 * RADIUS, material=STRIPE),
-        *ball_shell(BALL_AT, BALL),
+        # the ball's outline facing the camera (the still's translucent shell is too noisy at CI's 16 spp
+        # for the 160×90 H.264 check)
+        great_circle(VIEW, radius=BALL, center=BALL_AT, tube_radius=0.012, material="ghost"),
+        marker(BALL_AT, radius=0.035, material="ghost", name="origin"),
         curve_tube(ball_points(o.parallel.q, BALL_AT, BALL), radius=0.012, material="parallel"),
         curve_tube(in_ball, radius=0.045, material="optimal", colours=depth_colours(in_ball, "optimal"),
                    name="s3_curve"),
@@ -100,8 +115,9 @@ def _parts(t: float):
         Label(r"$q(0)$", at=in_ball[0], size=0.85, offset=(-1.9, 0.9)),
         Label(r"$q(L)$", at=in_ball[-1], size=0.85, offset=(2.2, -0.9)),
         Label(f"gap {deg:+d}°".replace("-", "−") if (deg := round(np.degrees(g))) else "gap 0°",
-              at=pts[0] + 0.75 * (c * n0 + s * np.cross(t0, n0)), colour="angle", size=0.85),
-        Label(f"twist {ease(t):.2f} × optimal", at=KNOT_AT + (0.15, 1.75, 0.0), colour="optimal"),
+              at=pts[0] + 0.75 * (c * n0 + s * np.cross(t0, n0)), colour="ink", size=0.75),
+        # ink, not the framing's violet: saturated text is what H.264's 4:2:0 chroma blurs most at 160×90
+        Label(f"twist {ease(t):.2f} × optimal", at=KNOT_AT + (0.15, 1.75, 0.0), colour="ink", size=0.8),
     ]
     return objects, labels
 
