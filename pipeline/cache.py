@@ -19,7 +19,7 @@ import hashlib
 import json
 import os
 import time
-from dataclasses import asdict, is_dataclass
+from dataclasses import fields, is_dataclass
 from pathlib import Path
 
 import numpy as np
@@ -226,30 +226,52 @@ def files_digest(paths) -> str:
     return h.hexdigest()
 
 
-def _feed(h, obj) -> None:
-    """Canonical, type-tagged serialisation of scene data into a hash."""
+_SCALARS = (bool, int, float, str, type(None))
+
+
+def _scalar(v) -> str:
+    return f"{type(v).__name__}:{v!r};"
+
+
+def _feed(h, obj, plain: bool = False) -> None:
+    """Canonical, type-tagged serialisation of scene data into a hash.
+
+    A dataclass is its type name and then its fields as a mapping; dataclasses nested in it (``plain``)
+    are their fields alone (the bytes ``dataclasses.asdict`` gave, without its deep copy).  Sequences of
+    plain points (tuples of scalars: a camera's fit points) are serialised in bulk, to the same bytes.
+    """
     if isinstance(obj, np.ndarray):
         a = np.ascontiguousarray(obj)
         h.update(f"nd{a.dtype.str}{a.shape}".encode())
         h.update(a.tobytes())
-    elif isinstance(obj, (bool, int, float, str, type(None))):
-        h.update(f"{type(obj).__name__}:{obj!r};".encode())
+    elif isinstance(obj, _SCALARS):
+        h.update(_scalar(obj).encode())
     elif isinstance(obj, (list, tuple)):
         h.update(f"seq{len(obj)}[".encode())
+        run: list[str] = []
         for x in obj:
-            _feed(h, x)
+            if type(x) is tuple and all(isinstance(v, _SCALARS) for v in x):
+                run.append(f"seq{len(x)}[" + "".join(_scalar(v) for v in x) + "]")
+                continue
+            if run:
+                h.update("".join(run).encode())
+                run.clear()
+            _feed(h, x, plain)
+        if run:
+            h.update("".join(run).encode())
         h.update(b"]")
     elif isinstance(obj, dict):
         h.update(f"map{len(obj)}{{".encode())
         for k in sorted(obj):
-            _feed(h, k)
-            _feed(h, obj[k])
+            _feed(h, k, plain)
+            _feed(h, obj[k], plain)
         h.update(b"}")
     elif is_dataclass(obj):
-        h.update(type(obj).__name__.encode())
-        _feed(h, {k: v for k, v in asdict(obj).items()})
+        if not plain:
+            h.update(type(obj).__name__.encode())
+        _feed(h, {f.name: getattr(obj, f.name) for f in fields(obj)}, True)
     elif isinstance(obj, np.generic):
-        _feed(h, obj.item())
+        _feed(h, obj.item(), plain)
     else:
         raise TypeError(f"cannot hash {type(obj).__name__} into a cache key")
 

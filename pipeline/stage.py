@@ -20,6 +20,27 @@ from pipeline.checks import as_vec3
 from pipeline.geometry.shape import Shape, flatten
 from pipeline.palette import text_colour
 
+#: Fit points above this many are reduced to their convex hull's vertices (`_hull_points`).
+HULL_ABOVE = 4096
+
+
+def _hull_points(pts: np.ndarray) -> np.ndarray:
+    """The points of `pts` (n, 3) that are vertices of its convex hull, in their order (all of them when
+    n <= HULL_ABOVE or the set is flat).
+
+    The camera fit only ever takes maxima and minima of linear and linear-fractional functions of the
+    points and of their distance to the target, which a convex set attains at its hull's vertices: the
+    same fit from a few hundred points instead of an animation's 10⁵-10⁶ (and a small cache key).
+    """
+    if len(pts) <= HULL_ABOVE:
+        return pts
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        return pts[np.sort(ConvexHull(pts).vertices)]
+    except QhullError:  # flat or degenerate: keep every point
+        return pts
+
 
 @dataclass(frozen=True)
 class Camera:
@@ -68,7 +89,7 @@ class Camera:
             pts = np.atleast_2d(np.asarray(frame, dtype=np.float64))
             if pts.ndim != 2 or pts.shape[1] != 3 or not np.all(np.isfinite(pts)):
                 raise ValueError(f"camera frame must be finite (n, 3) points, got shape {pts.shape}")
-            frame = tuple(map(tuple, pts))
+            frame = tuple(map(tuple, _hull_points(pts)))
         return Camera(tuple(t), origin, tuple(d), tuple(up), float(fov), float(margin), frame)
 
     def fitted(self, points, aspect: float, top: float = 0.13, bottom: float = 0.11) -> Camera:

@@ -63,3 +63,29 @@ def test_steady_box_arguments_are_checked():
         steady_studio_bounds(ball, samples=1)
     with pytest.raises(ValueError, match="margin"):
         steady_studio_bounds(ball, margin=-0.1)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_camera_fit_from_the_hull_is_the_fit_from_every_point(seed):
+    """A big fit set is kept as its hull's vertices (Camera.looking_at): the placed camera is the same,
+    to the last bit, as when fitted to every point."""
+    from pipeline.stage import HULL_ABOVE, _hull_points
+
+    rng = np.random.default_rng(seed)
+    pts = rng.normal(size=(3 * HULL_ABOVE, 3)) * rng.uniform(0.2, 3.0, 3) + rng.normal(size=3)
+    kept = _hull_points(pts)
+    assert len(kept) < len(pts) // 10
+    for az, el in ((-60, 20), (10, 70), (135, -15)):
+        cam = Camera.looking_at(target=(0, 0, 0), azimuth=az, elevation=el)
+        assert cam.fitted(kept, 16 / 9) == cam.fitted(pts, 16 / 9)
+    framed = Camera.looking_at(target=(0, 0, 0), frame=pts)
+    assert len(framed.frame) == len(kept)
+
+
+def test_small_or_flat_fit_sets_are_kept_whole():
+    from pipeline.stage import HULL_ABOVE, _hull_points
+
+    small = np.random.default_rng(1).normal(size=(HULL_ABOVE, 3))
+    assert _hull_points(small) is small
+    flat = np.column_stack([np.random.default_rng(2).normal(size=(HULL_ABOVE + 10, 2)), np.zeros(HULL_ABOVE + 10)])
+    assert len(_hull_points(flat)) == len(flat)
