@@ -325,7 +325,11 @@ def animation_frame_diff(specs, variant: str) -> list[str]:
             if not ref.exists() or not new.exists():
                 out.append(f"{spec.id} frame {k}: {'no reference' if new.exists() else 'not rendered'}")
                 continue
-            cmp = compare_images(load_png(ref), load_png(new), rule)
+            try:
+                cmp = compare_images(load_png(ref), load_png(new), rule)
+            except ValueError as exc:  # e.g. the reference is of another size: a failure, not a crash
+                out.append(f"{spec.id} frame {k}: {exc}")
+                continue
             if not cmp.passed:
                 out.append(f"{spec.id} frame {k}: " + "; ".join(cmp.reasons))
     return out
