@@ -83,8 +83,10 @@ def _video_name(f: FigureRef) -> str:
 
 #: Frames a printed animation shows (its filmstrip): evenly spread, the first and the last kept.
 FILMSTRIP = 4
-#: The preset that renders the animations of a deck at a preset that renders no frames (ci).
-ANIMATION_PRESET = {"ci": "anim_ci"}
+#: The preset whose frames a deck at a given preset plays: ci renders no frames (anim_ci does), and a
+#: final (1920x1080) frame costs about 9 s, so the nine animations' 1080 frames would take hours; draft
+#: frames (960x540) fill the slide's figure column.  Other presets play their own frames.
+ANIMATION_PRESET = {"ci": "anim_ci", "final": "draft"}
 
 
 def is_animation(f: FigureRef, spec) -> bool:
@@ -94,14 +96,17 @@ def is_animation(f: FigureRef, spec) -> bool:
 
 
 def animation_preset(preset):
-    """The preset whose frames the deck shows for animations: the deck's own, or for a preset that
-    renders no frames its animation preset (ci -> anim_ci).  Stills off: the deck shows the frames."""
+    """The preset whose frames the deck shows for animations: ANIMATION_PRESET's choice (ci -> anim_ci,
+    final -> draft), else the deck's own (anim_ci for any other preset that renders no frames).
+    Stills off: the deck shows the frames."""
     from dataclasses import replace
 
     from pipeline.presets import get_preset
 
-    if preset.max_frames == 0:
-        preset = get_preset(ANIMATION_PRESET.get(preset.name, "anim_ci"))
+    if preset.name in ANIMATION_PRESET and not preset.overrides:
+        preset = get_preset(ANIMATION_PRESET[preset.name])
+    elif preset.max_frames == 0:
+        preset = get_preset("anim_ci")
     return replace(preset, stills=False)
 
 
