@@ -11,7 +11,6 @@ from pipeline import palette
 from pipeline.algebra import complex2d, frames, quaternion
 from pipeline.figures import figure
 from pipeline.geometry import (
-    STUB,
     Shape,
     angle_arc,
     arc_midpoint,
@@ -35,7 +34,7 @@ from pipeline.geometry import (
 from pipeline.stage import Camera, Label, Stage, steady_studio_bounds
 
 __all__ = [
-    "STUB", "Camera", "Label", "Shape", "Stage", "angle_arc", "arc_midpoint", "arc_points", "arrow", "complex2d",
+    "Camera", "Label", "Shape", "Stage", "angle_arc", "arc_midpoint", "arc_points", "arrow", "complex2d",
     "curve_tube", "disc", "figure", "frame_tube", "frames", "great_circle", "grid_surface", "growing_segment",
     "marker", "palette", "plate", "quaternion", "ribbon", "shell", "sphere", "sphere_curve", "steady_arc",
     "steady_studio_bounds", "triad",

@@ -9,18 +9,18 @@ per-vertex linear-RGB ``Shape.colours``.
 
 from pipeline.geometry.export import export
 from pipeline.geometry.glyphs import angle_arc, arc_midpoint, arrow, marker, revolve, triad
-from pipeline.geometry.motion import STUB, arc_points, growing_segment, steady_arc
+from pipeline.geometry.motion import arc_points, bead_path, growing_segment, steady_arc
 from pipeline.geometry.shape import Shape, flatten
 from pipeline.geometry.surfaces import disc, great_circle, grid_surface, plate, shell, sphere, sphere_curve, torus
 from pipeline.geometry.tubes import curve_tube, frame_tube, ribbon
 
 __all__ = [
-    "STUB",
     "Shape",
     "angle_arc",
     "arc_points",
     "arc_midpoint",
     "arrow",
+    "bead_path",
     "curve_tube",
     "disc",
     "export",

@@ -16,7 +16,8 @@ from dataclasses import replace
 import numpy as np
 
 from pipeline.algebra import evolution
-from pipeline.scene import STUB, Camera, Label, Stage, figure, frame_tube, marker, steady_studio_bounds, triad
+from pipeline.geometry.motion import STUB
+from pipeline.scene import Camera, Label, Stage, figure, frame_tube, marker, steady_studio_bounds, triad
 
 from ._common import STRIPE
 from .frame_evolution import HELIX_KAPPA, HELIX_TAU, RADIUS, RECIPES, TRIAD, grown, placed

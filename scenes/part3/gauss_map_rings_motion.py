@@ -35,7 +35,9 @@ from .gauss_map_rings import BALL, BALL_AT, CURVE_AT, HELIX, TRIAD, TUBE, S, gau
 
 FRAMES = 121
 STRIDE = (len(S) - 1) // (FRAMES - 1)  # samples of the still per frame: 3
-STILLS = (0.4,)  # sample 144 (frame 48), the ring seen obliquely, T̂ clear of the tube (at 0.5, T = x̂ again and the ring is a diameter)
+# The still: sample 144 (frame 48), the ring seen obliquely and T̂ clear of the tube (at 0.5, T = x̂ again
+# and the ring is a diameter).
+STILLS = (0.4,)
 # The ring as overlapping beads (``bead_path``), not a tube: where T(s) = x̂ (s = 0 and after each turn of
 # the helix) the ring contains ±1 and its image in the ball is a diameter traversed there and back, which a
 # tube cannot follow.  960 beads of radius RING_R stand closer than RING_R on the longest ellipse.

@@ -32,7 +32,7 @@ BORROWED = [  # (file, slide title): the slides of the real deck where the defec
     ("part3.md", "The quaternion Frenet equations"),  # slide 57: q_0', |q| = 1
     ("part3.md", "Closing the frame at least cost"),  # slide 64: three formulas on one line
     ("part4.md", "The Clifford algebra Cl(p, q)"),  # slide 71: two underbraces
-    ("part4.md", "Two reflections make a rotation"),  # an animation (kept: anim_ci, 8 frames of 160x90)
+    ("part4.md", "Two reflections make a rotation"),  # an animation (kept: anim_ci, 8 frames of 320x180)
 ]
 STAND_IN = "![](part1/frames_2d#1)"
 ANIMATION = "part4/two_reflections_motion"  # the one animation the test deck renders; other animations are dropped
@@ -76,7 +76,10 @@ def deck(chromium, tmp_path_factory):
     from pipeline.deck import build_deck
 
     slides = tmp_path_factory.mktemp("slides")
-    (slides / "part1.md").write_text((SCENES / "part1.md").read_text(encoding="utf-8"), encoding="utf-8")
+    part1 = (SCENES / "part1.md").read_text(encoding="utf-8")  # Part I whole, but for its animations
+    part1 = re.sub(r"^!\[[^\]]*\]\((part\d/\w+_motion)\)[ \t]*$",
+                   lambda m: m.group(0) if m.group(1) == ANIMATION else "", part1, flags=re.M)
+    (slides / "part1.md").write_text(part1, encoding="utf-8")
     borrowed = "".join(borrowed_slide(f, t) for f, t in BORROWED)
     (slides / "part2.md").write_text("# Borrowed from Parts II to IV\n\n" + borrowed, encoding="utf-8")
     out = tmp_path_factory.mktemp("deck") / "deck"
@@ -534,7 +537,9 @@ def test_animation_plays_with_controls_and_stops_when_the_slide_is_left(page, de
 
 
 def test_pdf_and_handout_show_the_animation_as_a_filmstrip(deck):
-    """Printed, the animation is 4 of its frames (the anim_ci preset's 160x90 images)."""
+    """Printed, the animation is 4 of its frames (anim_ci images, the size of the ci stills: a page shows
+    at most two stills, so the one page with four or more such images is the filmstrip's, beside the
+    slide's still if it has one)."""
     from pypdf import PdfReader
 
     from pipeline.presets import get_preset
@@ -542,8 +547,9 @@ def test_pdf_and_handout_show_the_animation_as_a_filmstrip(deck):
     small = (get_preset("anim_ci").width, get_preset("anim_ci").height)
     for pdf in ("deck.pdf", "deck-handout.pdf"):
         pages = PdfReader(str(deck.out / pdf)).pages
-        strips = [sum(im.image.size == small for im in pg.images) for pg in pages]
-        assert strips.count(4) == 1 and set(strips) <= {0, 4}, (pdf, strips)
+        counts = [sum(im.image.size == small for im in pg.images) for pg in pages]
+        strips = [n for n in counts if n >= 4]
+        assert len(strips) == 1 and strips[0] in (4, 5) and max(n for n in counts if n < 4) <= 2, (pdf, counts)
 
 
 # -- each figure in 3D (issue 20) -----------------------------------------------------------------

@@ -128,8 +128,14 @@ def test_ctrl_c_cancels_what_is_in_flight_and_leaves_no_partial_output(tmp_path,
         seen.append(o)
         os.kill(os.getpid(), signal.SIGINT)  # as Ctrl-C in the terminal
 
-    with pytest.raises(KeyboardInterrupt):
-        Builder(TINY, root=out, runner=runner, on_image=interrupt_after_first).build([s])
+    # Ctrl-C as a terminal delivers it: Python's own handler (an earlier test in the same process, or a
+    # library it loaded, may have left another one installed)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            Builder(TINY, root=out, runner=runner, on_image=interrupt_after_first).build([s])
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert len(seen) == 1 and seen[0].status == "rendered"
     deadline = time.monotonic() + 20
     while any(runner.client.processing().values()) and time.monotonic() < deadline:

@@ -197,7 +197,7 @@ def drawn_frame(stage):
 def test_frame_evolution_motion_frame_is_the_frenet_serret_solution(t):
     """The drawn frame and point at t are the placement (read off the t = 0 frame: a rigid motion) of
     scipy's DOP853 solution of the Frenet–Serret equations at s = t·S, to 1e-6."""
-    from pipeline.scene import STUB
+    from pipeline.geometry.motion import STUB
 
     sol = helix_ode().sol
     fig = REG.figures["part3/frame_evolution_motion"].load()
