@@ -743,7 +743,11 @@ def test_speaker_notes_and_the_presenter_view_in_sync(deck, browser, page):
         opened = [t for t in browser.targets() if t["targetId"] not in before and "presenter" in t["url"]]
         time.sleep(0.1)
     assert opened and "?presenter" in opened[0]["url"] and opened[0]["url"].endswith("#4")
+    # let the presenter view announce itself before it goes: a late "go to 4" would move the page under the
+    # next test (seen once in the full suite: the overview opened on slide 4 instead of 6)
+    page.eval("new Promise(r => setTimeout(r, 1000))")
     browser.send("Target.closeTarget", {"targetId": opened[0]["targetId"]})
+    page.eval("new Promise(r => setTimeout(r, 500))")
 
 
 def test_overview_goto_help_blackout_and_progress(page, deck):
