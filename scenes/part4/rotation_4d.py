@@ -113,15 +113,23 @@ def edge_tubes(x4, edges, radius, materials):
                        material=mat, sides=16) for (a, b, _), mat in zip(edges, materials, strict=True)]
 
 
+def tesseract_edges(x4) -> list:
+    """The tesseract's 32 edges at the rotated vertices `x4` (16, 4), coloured by direction: the tracked
+    cell's thicker, the others first (the still and the animation draw them alike)."""
+    _, edges = tesseract()
+    on_cell = np.isin(np.arange(len(edges)), cell()[1])
+    mats = [EDGE_MATERIALS[k] for k in edges[:, 2]]
+    return (edge_tubes(x4, edges[~on_cell], 0.02, [m for m, c in zip(mats, on_cell, strict=True) if not c])
+            + edge_tubes(x4, edges[on_cell], 0.034, [m for m, c in zip(mats, on_cell, strict=True) if c]))
+
+
 def shapes(step):
     x4 = rotated(step)
     verts, edges = tesseract()
     inside, cell_edges = cell()
     pts, scale = project(x4)
     on_cell = np.isin(np.arange(len(edges)), cell_edges)
-    mats = [EDGE_MATERIALS[k] for k in edges[:, 2]]
-    objects = edge_tubes(x4, edges[~on_cell], 0.02, [m for m, c in zip(mats, on_cell, strict=True) if not c])
-    objects += edge_tubes(x4, edges[on_cell], 0.034, [m for m, c in zip(mats, on_cell, strict=True) if c])
+    objects = tesseract_edges(x4)
     objects.append(convex_solid(pts[inside], CELL, name="cell"))
     if step:
         objects += edge_tubes(verts, edges[on_cell], 0.012, ["ghost"] * len(cell_edges))  # the cell at rest

@@ -35,6 +35,7 @@ from .rotation_4d import (
     legend,
     project,
     tesseract,
+    tesseract_edges,
 )
 
 FRAMES = 120
@@ -101,9 +102,7 @@ def shapes(t: float) -> list:
     inside, cell_edges = cell()
     pts, scale = project(x4)
     on_cell = np.isin(np.arange(len(edges)), cell_edges)
-    mats = [EDGE_MATERIALS[k] for k in edges[:, 2]]
-    objects = edge_tubes(x4, edges[~on_cell], 0.02, [m for m, c in zip(mats, on_cell, strict=True) if not c])
-    objects += edge_tubes(x4, edges[on_cell], 0.034, [m for m, c in zip(mats, on_cell, strict=True) if c])
+    objects = tesseract_edges(x4)
     objects.append(cell_solid(pts[inside]))
     objects += edge_tubes(verts, edges[on_cell], 0.012, ["ghost"] * len(cell_edges))  # the cell at rest
     objects += [marker(p, radius=0.042 * s, name="vertex") for p, s in zip(pts, scale, strict=True)]
