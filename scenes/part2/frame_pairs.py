@@ -42,15 +42,10 @@ def pair(plane_n, minor, phi_a, phi_b):
     return tuple(np.cos(np.radians(p)) * u + np.sin(np.radians(p)) * w for p in (phi_a, phi_b))
 
 
-# The animation's pair and ball (part2/frame_pairs_motion imports QA, QB, BALL_C, R; its views are tuned
-# for them).
-QA, QB = pair(unit([0.3, -0.72, 0.62]), 0.6, -45.0, 38.0)
-BALL_C = np.array([1.35, 0.0, 0.0])
-R = 1.25
-
-# The still's pair: an ellipse clearly elliptic (MINOR), its plane square to the camera, and no axis of
-# the five frames along the way pointing at the camera (each keeps >= 50% of its length on screen; the
-# plane and the angles were picked by a search over views; tests/scenes/test_part2.py measures it).
+# The pair (the still and part2/frame_pairs_motion): an ellipse clearly elliptic (MINOR), its plane square
+# to the camera, and no axis of the five frames along the way pointing at the camera (each keeps >= 50% of
+# its length on screen; the plane and the angles were picked by a search over views; tests/scenes/test_part2.py
+# measures it).
 AZIMUTH, ELEVATION = -80.0, 34.0
 PLANE_N = unit([0.05, -0.8, 0.59])
 MINOR = 0.7
@@ -78,7 +73,7 @@ def long_arc(n=160, qa=STILL_A, qb=STILL_B):
     return (np.sin((1 - t) * w) * qa + np.sin(t * w) * -qb) / np.sin(w)
 
 
-def great_circle_points(n=256, qa=QA, qb=QB):
+def great_circle_points(n=256, qa=STILL_A, qb=STILL_B):
     """The whole great circle through q_a and q_b: cos φ q_a + sin φ q_b⊥, φ in [0, 2π) (n, 4)."""
     b = qb - (qa @ qb) * qa
     b /= np.linalg.norm(b)
@@ -86,7 +81,7 @@ def great_circle_points(n=256, qa=QA, qb=QB):
     return np.cos(phi)[:, None] * qa + np.sin(phi)[:, None] * b
 
 
-def plane_normal(qa=QA, qb=QB):
+def plane_normal(qa=STILL_A, qb=STILL_B):
     """Unit normal of the plane of the two vector parts (through the origin of the ball)."""
     return unit(np.cross(qa[1:], qb[1:]))
 
@@ -98,13 +93,13 @@ def strip_frames():
 
 @figure("part2/frame_pairs", title="Two frames, two points: slerp is an ellipse arc centred at 0")
 def frame_pairs():
-    BALL_C, R = STILL_C, STILL_R  # noqa: N806 (the still's ball)
+    BALL_C, R = STILL_C, STILL_R  # noqa: N806 (the ball)
     _, arc, sign = slerp_arc()
     arc = R * arc
-    gx, gsign = ball_points(great_circle_points(qa=STILL_A, qb=STILL_B), radius=R)
+    gx, gsign = ball_points(great_circle_points(), radius=R)
     objects = [
         ball_outline(BALL_C, radius=R, equator=None),
-        great_circle(plane_normal(STILL_A, STILL_B), radius=R, center=BALL_C, tube_radius=0.008, material="curve"),
+        great_circle(plane_normal(), radius=R, center=BALL_C, tube_radius=0.008, material="curve"),
         curve_tube(BALL_C + gx, radius=0.016, closed=True, material="north", colours=hemisphere_colours(gsign),
                    name="ellipse"),
         curve_tube(BALL_C + arc, radius=0.045, material="north", colours=hemisphere_colours(sign), name="arc"),

@@ -28,13 +28,28 @@ from pipeline.scene import (
 )
 
 from ._ball import ball_outline, ball_points, hemisphere, hemisphere_colours, sphere_points, steady_camera, unit
-from .frame_pairs import BALL_C, QA, QB, R, great_circle_points, plane_normal
+from .frame_pairs import (
+    AZIMUTH,
+    ELEVATION,
+    RIGHT,
+    STILL_A,
+    STILL_B,
+    STILL_C,
+    STILL_R,
+    great_circle_points,
+    plane_normal,
+)
+
+# The still's pair, ball and view: no axis of R(q(t)) points at the camera for any t (each keeps more
+# than half its length on screen; tests/scenes/test_animations.py measures it at 31 values of t).
+QA, QB = STILL_A, STILL_B
+BALL_C, R = STILL_C, STILL_R
 
 # The arc's plane, faint: the moving point stays in it (the still dropped its plane; the motion needs it).
 PLANE_MAT = palette.Material("plastic", palette.srgb_to_linear("#c9bfa8"), roughness=0.5, opacity=0.45)
 
 FRAMES = 90
-TRIAD_AT = np.array([-2.2, 0.0, 0.0])
+TRIAD_AT = -2.0 * RIGHT
 TRIAD_LEN = 1.0
 
 
@@ -51,15 +66,15 @@ def arc_so_far(t: float) -> np.ndarray:
 
 
 def _camera():
-    pts = np.concatenate([sphere_points(BALL_C, R), sphere_points(TRIAD_AT, 1.15 * TRIAD_LEN),
+    pts = np.concatenate([sphere_points(BALL_C, 1.12 * R), sphere_points(TRIAD_AT, 1.15 * TRIAD_LEN),
                           [BALL_C + (0, 0, -R - 0.35), TRIAD_AT + (0, 0, -1.45)]])
-    return steady_camera(Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=16), pts)
+    return steady_camera(Camera.looking_at(target=(0, 0, 0), azimuth=AZIMUTH, elevation=ELEVATION), pts)
 
 
 CAMERA = _camera()
 
 
-STILLS = (0.7,)  # the still: past halfway (at 0.4-0.5 the B axis points at the camera)
+STILLS = (0.7,)  # the still: past halfway
 
 
 @functools.cache
@@ -101,7 +116,8 @@ def _stage(t):
         Label(r"$q_a$", at=BALL_C + ends[0] + 0.22 * unit(ends[0]), colour="north"),
         Label(r"$q_b$", at=BALL_C + ends[1] + 0.22 * unit(ends[1]), colour="north"),
         Label(r"$0$", at=BALL_C + (0.0, 0.0, -0.2), colour="grey", size=0.7),
-        Label(r"$q(t)$", at=BALL_C + p + 0.25 * unit(p) + (0, 0, 0.12), colour="north", size=0.85),
+        # inside the ellipse (toward 0), the end labels outside: the two never touch at t = 0 or 1
+        Label(r"$q(t)$", at=BALL_C + 0.62 * p, colour="north", size=0.85, offset=(0.0, 0.6)),
         Label(r"$R(q(t))$", at=TRIAD_AT + (0.0, 0.0, -1.3), size=0.85),
     ]
     return Stage(objects=objects, labels=labels, camera=CAMERA,

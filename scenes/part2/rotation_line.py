@@ -69,10 +69,11 @@ def _camera(azimuth=-88.0, elevation=14.0):
                          np.concatenate(pts))
 
 
-CAMERA = _camera()  # the animation's view (part2/rotation_line_motion)
-# The stills' view: at θ = 2π and 4π the frame is the identity, and from CAMERA its N̂ = ŷ points at the
-# camera.  From here every axis of the frames shown (θ = π/2, π, 2π) keeps >= 45% of its length on screen,
-# n̂ 75%, and the θ arc (⟂ n̂) faces the camera (tests/scenes/test_part2.py measures it).
+# The view of the stills and of part2/rotation_line_motion.  At θ = 2π and 4π the frame is the identity,
+# and from _camera()'s default view its N̂ = ŷ points at the camera.  From here every axis of the frames
+# shown (θ = π/2, π, 2π) keeps >= 45% of its length on screen, n̂ 75%, and the θ arc (⟂ n̂) faces the
+# camera (tests/scenes/test_part2.py measures it).  Over the whole turn (the motion) every axis keeps
+# >= 19%: a frame turning about n̂ sweeps cones about it, and one passes near any view that shows n̂ itself.
 STILL_CAMERA = _camera(azimuth=-58.0, elevation=12.0)
 
 

@@ -28,7 +28,7 @@ from pipeline.scene import (
 )
 
 from ._ball import ball_outline, dashed, hemisphere, unit
-from .rotation_line import AXIS, CAMERA, NORTH_C, PITCH, SOUTH_C, TRIAD_AT, TRIAD_LEN, centre
+from .rotation_line import AXIS, NORTH_C, PITCH, SOUTH_C, STILL_CAMERA, TRIAD_AT, TRIAD_LEN, centre
 
 FRAMES = 120
 TURNS = 4 * np.pi
@@ -86,7 +86,7 @@ def _stage(t):
                ball_outline(SOUTH_C, equator="south", tube_radius=0.012)]
     for c in (NORTH_C, SOUTH_C):
         objects += [dashed(c - AXIS, c + AXIS, dashes=14, radius=0.013),
-                    marker(c, radius=0.035, material="marker"),
+                    marker(c, radius=0.05, material="marker"),
                     marker(c + AXIS, radius=0.04, material="marker"), marker(c - AXIS, radius=0.04, material="marker")]
     for pts, s in trail(theta):
         objects.append(curve_tube(pts, radius=0.032, material=hemisphere(s), name="trail"))
@@ -110,5 +110,5 @@ def _stage(t):
         Label(r"south: $q_0<0$", at=SOUTH_C + (0, 0, -1.35), colour="south", size=0.85),
     ]
     where = "northern" if sign >= 0 else "southern"
-    return Stage(objects=objects, labels=labels, camera=CAMERA,
+    return Stage(objects=objects, labels=labels, camera=STILL_CAMERA,
                  caption=f"θ = {theta / np.pi:.2f}π: q = (cos θ/2, n̂ sin θ/2) is in the {where} ball")

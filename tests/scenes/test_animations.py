@@ -88,6 +88,21 @@ def test_rotation_line_trail_is_the_path_travelled(t):
     assert drawn == pytest.approx(travelled, abs=4 * STUB + 1e-6)
 
 
+def test_rotation_line_motion_frame_never_points_at_the_camera():
+    """Over θ in [0, 4π] every axis of R(q(θ)) keeps >= 15% of its length on screen (the view of the stills)."""
+    st = REG.figures["part2/rotation_line_motion"].load()(t=0.0)
+    cam = st.placed_camera(16 / 9)
+    f_px = (960 / 2) / np.tan(np.radians(cam.fov) / 2)
+    from pipeline.algebra import quaternion
+
+    rl = module("part2/rotation_line")
+    depth = cam.project(rl.TRIAD_AT[None], 960, 540)[0, 2]
+    for theta in np.linspace(0.0, 4 * np.pi, 121):
+        for col in quaternion.to_matrix(quaternion.from_axis_angle(rl.AXIS, theta)).T:
+            uv = cam.project(np.array([rl.TRIAD_AT, rl.TRIAD_AT + col]), 960, 540)
+            assert np.linalg.norm(uv[1, :2] - uv[0, :2]) / (f_px / depth) > 0.15, theta
+
+
 # --- part2/frame_pairs_motion --------------------------------------------------------------------
 
 FP = module("part2/frame_pairs_motion")
@@ -112,6 +127,19 @@ def test_frame_pairs_slerp_frame_point_and_speed(t):
     p = marker_centre(st, "current") - FP.BALL_C
     np.testing.assert_allclose(p, FP.R * q[1:], atol=1e-9)
     assert abs(p @ np.cross(qa[1:], qb[1:])) < 1e-9  # in the plane of the two vector parts
+
+
+def test_frame_pairs_moving_frame_never_points_at_the_camera():
+    """Every axis of R(q(t)) keeps more than half its length on screen at 31 values of t."""
+    st = REG.figures["part2/frame_pairs_motion"].load()(t=0.0)
+    cam = st.placed_camera(16 / 9)
+    f_px = (960 / 2) / np.tan(np.radians(cam.fov) / 2)
+    from pipeline.algebra import quaternion
+
+    for t in np.linspace(0.0, 1.0, 31):
+        for col in quaternion.to_matrix(FP.moving(t)).T:
+            uv = cam.project(np.array([FP.TRIAD_AT, FP.TRIAD_AT + col]), 960, 540)
+            assert np.linalg.norm(uv[1, :2] - uv[0, :2]) / (f_px / uv[0, 2]) > 0.5, t
 
 
 # --- part4/two_reflections_motion ----------------------------------------------------------------
