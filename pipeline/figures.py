@@ -159,6 +159,48 @@ class DuplicateFigure(ValueError):
 REGISTRY = Registry()
 
 
+_STEADY_BOXES: dict = {}  # stage_at -> its studio box over the whole motion
+
+
+def motion_frame(stage_at, stills, step: int | None = None, t: float | None = None):
+    """Frame `t` of an animation, or its still `step` (at t = stills[step]), as a Stage carrying the
+    studio box over the whole motion (`pipeline.stage.steady_studio_bounds(stage_at)`, computed once
+    per `stage_at`), so the key light and floor stay put while the subject moves.
+
+    An animated figure's function is then one line::
+
+        @figure("part4/two_reflections_motion", "...", steps=len(STILLS), frames=120)
+        def two_reflections_motion(step=None, *, t=None):
+            return motion_frame(_stage, STILLS, step, t)
+
+    Parameters
+    ----------
+    stage_at : callable
+        t -> Stage, the animation's frame at parameter t in [0, 1] (a module-level function: the box
+        is remembered per function).
+    stills : sequence of float
+        The t of each still step.
+    step, t : int or None, float or None
+        Exactly one of them: the still's 0-based step, or the frame's t.
+
+    Returns
+    -------
+    Stage
+    """
+    from dataclasses import replace
+
+    from pipeline.stage import steady_studio_bounds
+
+    if (step is None) == (t is None):
+        raise ValueError(f"motion_frame needs exactly one of step and t, got step={step!r}, t={t!r}")
+    if step is not None and not 0 <= step < len(stills):
+        raise ValueError(f"step must be in 0..{len(stills) - 1} (one per still), got {step!r}")
+    if stage_at not in _STEADY_BOXES:
+        _STEADY_BOXES[stage_at] = steady_studio_bounds(stage_at)
+    stage = stage_at(float(stills[step]) if t is None else float(t))
+    return replace(stage, studio_bounds=_STEADY_BOXES[stage_at])
+
+
 def figure(id: str, title: str, steps: int = 1, frames: int = 0, fps: int = 30):
     """Register a scene function as a figure.
 

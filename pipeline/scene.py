@@ -9,7 +9,7 @@ shown; the pipeline renders, denoises, labels, writes and caches.
 
 from pipeline import palette
 from pipeline.algebra import complex2d, frames, quaternion
-from pipeline.figures import figure
+from pipeline.figures import figure, motion_frame
 from pipeline.geometry import (
     Shape,
     angle_arc,
@@ -37,5 +37,5 @@ __all__ = [
     "Camera", "Label", "Shape", "Stage", "angle_arc", "arc_midpoint", "arc_points", "arrow", "complex2d",
     "curve_tube", "disc", "figure", "frame_tube", "frames", "great_circle", "grid_surface", "growing_segment",
     "marker", "palette", "plate", "quaternion", "ribbon", "shell", "sphere", "sphere_curve", "steady_arc",
-    "steady_studio_bounds", "triad",
+    "steady_studio_bounds", "motion_frame", "triad",
 ]

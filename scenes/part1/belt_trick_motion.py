@@ -15,13 +15,12 @@ path and the jumps between the balls need no cutting), coloured by hemisphere.
 """
 
 import functools
-from dataclasses import replace
 
 import numpy as np
 
 from pipeline.algebra import projections
 from pipeline.geometry.motion import bead_path
-from pipeline.scene import Label, Stage, figure, marker, steady_studio_bounds
+from pipeline.scene import Label, Stage, figure, marker, motion_frame
 from scenes.part2._ball import ball_outline, hemisphere_colours, steady_camera
 
 from . import belt_trick as still
@@ -91,17 +90,10 @@ def camera():
     return steady_camera(cam, np.concatenate([np.asarray(cam.frame), *extra]))
 
 
-@functools.cache
-def _studio():
-    """One studio box for every frame (pipeline.stage.steady_studio_bounds): the light and floor stay put."""
-    return steady_studio_bounds(_stage)
-
-
 @figure("part1/belt_trick_motion", title="The belt trick in motion: 4π undoes, 2π cannot", steps=len(STILLS),
         frames=FRAMES, fps=30)
 def belt_trick_motion(step=None, *, t=None):
-    stage = _stage(STILLS[step] if t is None else t)
-    return replace(stage, studio_bounds=_studio())
+    return motion_frame(_stage, STILLS, step, t)
 
 
 def _caption(t, s):

@@ -6,9 +6,6 @@ the ball its vector part moves on the ellipse centred at 0 in the plane of the t
 Right: the point of q(t), the arc travelled so far (a fixed vertex count, grown), the radius to it.
 """
 
-import functools
-from dataclasses import replace
-
 import numpy as np
 
 from pipeline.scene import (
@@ -21,9 +18,9 @@ from pipeline.scene import (
     great_circle,
     growing_segment,
     marker,
+    motion_frame,
     palette,
     quaternion,
-    steady_studio_bounds,
     triad,
 )
 
@@ -77,17 +74,10 @@ CAMERA = _camera()
 STILLS = (0.7,)  # the still: past halfway
 
 
-@functools.cache
-def _studio():
-    """One studio box for every frame (pipeline.stage.steady_studio_bounds): the light and floor stay put."""
-    return steady_studio_bounds(_stage)
-
-
 @figure("part2/frame_pairs_motion", title="slerp(q_a, q_b, t): the frame turns, its point runs along the arc",
         steps=1, frames=FRAMES, fps=30)
 def frame_pairs_motion(step=None, *, t=None):
-    stage = _stage(STILLS[step] if t is None else t)
-    return replace(stage, studio_bounds=_studio())
+    return motion_frame(_stage, STILLS, step, t)
 
 
 def _stage(t):

@@ -12,9 +12,6 @@ a tiny circle inside the opaque base sphere, with its base marker; track pieces 
 hair-thin stubs.
 """
 
-import functools
-from dataclasses import replace
-
 import numpy as np
 
 from pipeline.algebra import hopf, projections
@@ -25,10 +22,10 @@ from pipeline.scene import (
     figure,
     growing_segment,
     marker,
+    motion_frame,
     palette,
     sphere,
     sphere_curve,
-    steady_studio_bounds,
 )
 
 from .hopf_fibration import (
@@ -122,17 +119,10 @@ def appeared(t: float) -> np.ndarray:
     return fibre_bases()[1] <= LENGTH * float(t) + 1e-12
 
 
-@functools.cache
-def _studio():
-    """One studio box for every frame (pipeline.stage.steady_studio_bounds): the light and floor stay put."""
-    return steady_studio_bounds(_stage)
-
-
 @figure("part2/hopf_fibration_motion", title="Hopf fibres appear as p sweeps circles of latitude",
         steps=len(STILLS), frames=FRAMES, fps=30)
 def hopf_fibration_motion(step=None, *, t=None):
-    stage = _stage(STILLS[step] if t is None else t)
-    return replace(stage, studio_bounds=_studio())
+    return motion_frame(_stage, STILLS, step, t)
 
 
 def _on_base(p):

@@ -8,9 +8,6 @@ with a fixed vertex count, so every frame has the same scene structure (docs/des
 Stills and scene helpers come from `rotation_line` (the still figure); nothing of it is changed here.
 """
 
-import functools
-from dataclasses import replace
-
 import numpy as np
 
 from pipeline.scene import (
@@ -21,9 +18,9 @@ from pipeline.scene import (
     figure,
     growing_segment,
     marker,
+    motion_frame,
     quaternion,
     steady_arc,
-    steady_studio_bounds,
     triad,
 )
 
@@ -64,17 +61,10 @@ def current_sign(theta: float) -> float:
 STILLS = (0.25, 0.75)  # the stills: θ = π (the first crossing) and 3π
 
 
-@functools.cache
-def _studio():
-    """One studio box for every frame (pipeline.stage.steady_studio_bounds): the light and floor stay put."""
-    return steady_studio_bounds(_stage)
-
-
 @figure("part2/rotation_line_motion", title="θ from 0 to 4π: the frame turns, its point crosses both balls",
         steps=2, frames=FRAMES, fps=30)
 def rotation_line_motion(step=None, *, t=None):
-    stage = _stage(STILLS[step] if t is None else t)
-    return replace(stage, studio_bounds=_studio())
+    return motion_frame(_stage, STILLS, step, t)
 
 
 def _stage(t):

@@ -11,13 +11,12 @@ every t and the tube keeps one vertex count (a piece STUB long at t = 0, under t
 """
 
 import functools
-from dataclasses import replace
 
 import numpy as np
 
 from pipeline.algebra import evolution
 from pipeline.geometry.motion import STUB
-from pipeline.scene import Camera, Label, Stage, figure, frame_tube, marker, steady_studio_bounds, triad
+from pipeline.scene import Camera, Label, Stage, figure, frame_tube, marker, motion_frame, triad
 
 from ._common import STRIPE
 from .frame_evolution import HELIX_KAPPA, HELIX_TAU, RADIUS, RECIPES, TRIAD, grown, placed
@@ -87,17 +86,10 @@ CAMERA = _camera()
 STILLS = (0.6,)  # the still: nearly two turns grown
 
 
-@functools.cache
-def _studio():
-    """One studio box for every frame (pipeline.stage.steady_studio_bounds): the light and floor stay put."""
-    return steady_studio_bounds(_stage)
-
-
 @figure("part3/frame_evolution_motion", title="Frame evolution: the curve grows behind its Frenet frame",
         steps=1, frames=FRAMES, fps=30)
 def frame_evolution_motion(step=None, *, t=None):
-    stage = _stage(STILLS[step] if t is None else t)
-    return replace(stage, studio_bounds=_studio())
+    return motion_frame(_stage, STILLS, step, t)
 
 
 def _stage(t):

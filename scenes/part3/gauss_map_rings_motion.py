@@ -11,7 +11,6 @@ still's own integrated frame, not an interpolation.  One structure for every fra
 """
 
 import functools
-from dataclasses import replace
 
 import numpy as np
 
@@ -24,7 +23,7 @@ from pipeline.scene import (
     frames,
     great_circle,
     marker,
-    steady_studio_bounds,
+    motion_frame,
     triad,
 )
 from scenes.part2._ball import steady_camera
@@ -73,17 +72,10 @@ def camera():
     return steady_camera(cam, np.concatenate([np.asarray(cam.frame), tips.reshape(-1, 3)]))
 
 
-@functools.cache
-def _studio():
-    """One studio box for every frame (pipeline.stage.steady_studio_bounds): the light and floor stay put."""
-    return steady_studio_bounds(_stage)
-
-
 @figure("part3/gauss_map_rings_motion", title="The ring of frames with tangent T(s) slides along q(s)",
         steps=len(STILLS), frames=FRAMES, fps=30)
 def gauss_map_rings_motion(step=None, *, t=None):
-    stage = _stage(STILLS[step] if t is None else t)
-    return replace(stage, studio_bounds=_studio())
+    return motion_frame(_stage, STILLS, step, t)
 
 
 def _stage(t):

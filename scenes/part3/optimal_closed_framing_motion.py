@@ -10,9 +10,6 @@ the ball, its end q(L) = q(0) h e^{−tΔₙ i/2} sliding to q(0); parallel tran
 Every frame has the same shapes and vertex counts (steady_arc for the gap) and the still's camera.
 """
 
-import functools
-from dataclasses import replace
-
 import numpy as np
 
 from pipeline.algebra import optimal, quaternion
@@ -25,8 +22,8 @@ from pipeline.scene import (
     frame_tube,
     great_circle,
     marker,
+    motion_frame,
     steady_arc,
-    steady_studio_bounds,
 )
 
 from ._common import STRIPE, ball_points
@@ -125,17 +122,10 @@ def _parts(t: float):
 STILLS = (0.5,)  # the still: halfway, the twist half spread and the gap half closed
 
 
-@functools.cache
-def _studio():
-    """One studio box for every frame (pipeline.stage.steady_studio_bounds): the light and floor stay put."""
-    return steady_studio_bounds(_stage)
-
-
 @figure("part3/optimal_closed_framing_motion", title="Spreading the closing twist along the knot",
         steps=1, frames=FRAMES, fps=30)
 def optimal_closed_framing_motion(step=None, *, t=None):
-    stage = _stage(STILLS[step] if t is None else t)
-    return replace(stage, studio_bounds=_studio())
+    return motion_frame(_stage, STILLS, step, t)
 
 
 def _stage(t):

@@ -11,14 +11,11 @@ as a ghost.  Every frame has the same shapes and vertex counts (the cell is a fi
 hexahedron, not a convex hull) and one camera fitted to every t.
 """
 
-import functools
-from dataclasses import replace
-
 import numpy as np
 import trimesh
 
 from pipeline.algebra import rotation4d
-from pipeline.scene import Camera, Label, Shape, Stage, arrow, disc, figure, marker, steady_studio_bounds
+from pipeline.scene import Camera, Label, Shape, Stage, arrow, disc, figure, marker, motion_frame
 
 from .rotation_4d import (
     CELL,
@@ -150,17 +147,10 @@ CAMERA = _camera()
 STILLS = (0.125,)  # the still: α = 90°, β = 45°: the cell's near face x₀ = +1 has turned into i
 
 
-@functools.cache
-def _studio():
-    """One studio box for every frame (pipeline.stage.steady_studio_bounds): the light and floor stay put."""
-    return steady_studio_bounds(_stage)
-
-
 @figure("part4/rotation_4d_motion", title="x ↦ p x q̄ turns the tesseract in two planes at once",
         steps=1, frames=FRAMES, fps=30)
 def rotation_4d_motion(step=None, *, t=None):
-    stage = _stage(STILLS[step] if t is None else t)
-    return replace(stage, studio_bounds=_studio())
+    return motion_frame(_stage, STILLS, step, t)
 
 
 def _stage(t):

@@ -6,12 +6,9 @@ twice as fast.  Every frame has the same shapes with the same vertex counts (fix
 one camera fitted to every α.
 """
 
-import functools
-from dataclasses import replace
-
 import numpy as np
 
-from pipeline.scene import Camera, Label, Stage, arrow, curve_tube, figure, steady_arc, steady_studio_bounds
+from pipeline.scene import Camera, Label, Stage, arrow, curve_tube, figure, motion_frame, steady_arc
 
 from ._common import IMAGE, MIDWAY, MIRROR_M, MIRROR_N
 from .two_reflections import (
@@ -101,17 +98,10 @@ CAMERA = _camera()
 STILLS = (0.5,)  # the still: α = 85°
 
 
-@functools.cache
-def _studio():
-    """One studio box for every frame (pipeline.stage.steady_studio_bounds): the light and floor stay put."""
-    return steady_studio_bounds(_stage)
-
-
 @figure("part4/two_reflections_motion", title="Two reflections: as the mirrors open by α, x turns by 2α",
         steps=1, frames=FRAMES, fps=30)
 def two_reflections_motion(step=None, *, t=None):
-    stage = _stage(STILLS[step] if t is None else t)
-    return replace(stage, studio_bounds=_studio())
+    return motion_frame(_stage, STILLS, step, t)
 
 
 def _stage(t):

@@ -131,3 +131,61 @@ def test_ci_preset_renders_no_frames_and_anim_ci_no_stills(tmp_path):
     ci = get_preset("ci").override(width=64, height=36, spp=4)
     assert Builder(ci, root=tmp_path / "a").planned([s]) == 2
     assert Builder(TINY_ANIM, root=tmp_path / "b").planned([s]) == 3
+
+
+def test_frames_denoise_at_the_presets_frame_quality_and_stills_at_high(tmp_path, monkeypatch):
+    """Animation frames go through OIDN at `preset.frame_denoise` ("fast" in the stock presets), stills at
+    "high"; the frame quality is in the frames' cache keys, so changing it re-renders the frames only."""
+    from pipeline.render import render as render_mod
+
+    seen = []
+    real = render_mod.denoise
+
+    def spy(color, albedo=None, normal=None, quality="high"):
+        seen.append(quality)
+        return real(color, albedo, normal, quality=quality)
+
+    monkeypatch.setattr(render_mod, "denoise", spy)
+    assert {p.frame_denoise for p in (get_preset("anim_ci"), get_preset("draft"), get_preset("final"))} == {"fast"}
+    s = anim_spec(tmp_path, "dn", lambda step=None, *, t=None: small_stage(x=t or 0.0), frames=2, steps=1)
+    out = tmp_path / "figures"
+    Builder(TINY_ANIM, root=out).build([s])
+    assert seen == ["fast", "fast"]
+    seen.clear()
+    still = get_preset("draft").override(width=64, height=36, spp=4)
+    Builder(dataclasses.replace(still, max_frames=0), root=tmp_path / "stills").build([s])
+    assert seen == ["high"]
+    seen.clear()
+    high = dataclasses.replace(TINY_ANIM, frame_denoise="high")
+    again = Builder(high, root=out).build([s])
+    assert [(o.kind, o.status) for o in again.outcomes] == [("frame", "rendered")] * 2 + [("video", "encoded")]
+    assert seen == ["high", "high"]
+
+
+def test_preset_refuses_an_unknown_frame_denoise_quality():
+    with pytest.raises(ValueError, match="frame_denoise must be one of high, balanced, fast, got 'best'"):
+        dataclasses.replace(get_preset("draft"), frame_denoise="best")
+    from pipeline.render import render_stage
+
+    with pytest.raises(ValueError, match="denoise_quality must be one of"):
+        render_stage(small_stage(), get_preset("ci"), denoise_quality="low")
+
+
+def test_motion_frame_gives_every_frame_and_still_one_studio_box():
+    from pipeline.figures import motion_frame
+    from pipeline.stage import steady_studio_bounds
+
+    def stage_at(t):
+        return small_stage(x=2.0 * t)
+
+    box = steady_studio_bounds(stage_at)
+    frames = [motion_frame(stage_at, (0.25,), t=t) for t in (0.0, 0.5, 1.0)] + [motion_frame(stage_at, (0.25,), 0)]
+    for st in frames:
+        np.testing.assert_allclose(st.studio_bounds[0], box[0])
+        np.testing.assert_allclose(st.studio_bounds[1], box[1])
+    # the still is the frame at its t
+    assert np.allclose(frames[-1].bounds()[0], stage_at(0.25).bounds()[0])
+    with pytest.raises(ValueError, match="exactly one of step and t"):
+        motion_frame(stage_at, (0.25,))
+    with pytest.raises(ValueError, match=r"step must be in 0..0"):
+        motion_frame(stage_at, (0.25,), 1)
