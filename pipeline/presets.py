@@ -17,12 +17,14 @@ def _pow4(n: int) -> bool:
 
 MIN_SIDE, MAX_SIDE = 8, 16384  # pixels a side
 MAX_SPP = 1 << 16
+DENOISE_QUALITIES = ("high", "balanced", "fast")  # OIDN's filter qualities (pyoidn.denoise quality=)
 
 
 @dataclass(frozen=True)
 class Preset:
     """name; width x height pixels; spp (beauty, a power of four); aov_spp (albedo/normal/depth
-    guide pass); max_depth (path length, >= 8 so glass reads); denoise (OIDN on the CPU)."""
+    guide pass); max_depth (path length, >= 8 so glass reads); denoise (OIDN on the CPU);
+    frame_denoise (OIDN's quality for animation frames; stills always use "high")."""
 
     name: str
     width: int
@@ -37,6 +39,10 @@ class Preset:
     # Neither changes a pixel of any image, so neither is in the cache keys (`as_dict`).
     max_frames: int | None = None
     stills: bool = True
+    # OIDN quality of animation frames: "fast" halves the denoiser's time (0.96 -> 0.48 s at 960x540)
+    # for +0.004-0.005 FLIP (the numbers: README, Animations).  It is in the frames' cache keys only
+    # (executor.ImageMaker.frame_content_key): it changes no still.
+    frame_denoise: str = "fast"
 
     def __post_init__(self):
         for what in ("width", "height"):
@@ -54,6 +60,9 @@ class Preset:
         if self.max_frames is not None and (not isinstance(self.max_frames, int) or self.max_frames < 0):
             raise ValueError(f"preset {self.name!r}: max_frames must be None or an integer >= 0, "
                              f"got {self.max_frames!r}")
+        if self.frame_denoise not in DENOISE_QUALITIES:
+            raise ValueError(f"preset {self.name!r}: frame_denoise must be one of {', '.join(DENOISE_QUALITIES)}, "
+                             f"got {self.frame_denoise!r}")
         if self.max_depth < 2:
             raise ValueError(f"preset {self.name!r}: max_depth must be >= 2, got {self.max_depth}")
 

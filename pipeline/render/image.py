@@ -10,7 +10,7 @@ from pipeline.render.output import to_srgb
 from pipeline.render.render import render_stage
 
 
-def render_image(stage, preset, seed: int, title: str | None = None):
+def render_image(stage, preset, seed: int, title: str | None = None, *, denoise_quality: str = "high"):
     """Render a Stage and draw its labels, title and caption: (sRGB uint8 image, RenderResult, timings).
 
     The text is laid out and rasterised in a worker thread while Mitsuba renders (it needs only
@@ -20,7 +20,7 @@ def render_image(stage, preset, seed: int, title: str | None = None):
     camera = stage.placed_camera(preset.width / preset.height)
     with ThreadPoolExecutor(max_workers=1) as pool:
         text = pool.submit(layout_overlay, (preset.width, preset.height), stage, camera, title, stage.caption)
-        result = render_stage(stage, preset, seed=seed)
+        result = render_stage(stage, preset, seed=seed, denoise_quality=denoise_quality)
         t0 = time.perf_counter()
         items = text.result()
     timings = dict(result.timings)

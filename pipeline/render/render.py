@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pipeline.presets import Preset, get_preset
+from pipeline.presets import DENOISE_QUALITIES, Preset, get_preset
 from pipeline.render.scene import build_scene, load_integrators
 from pipeline.render.variant import select_variant
 from pipeline.stage import Camera, Stage
@@ -44,14 +44,15 @@ class RenderResult:
         return self.color.shape[:2]
 
 
-def denoise(color: np.ndarray, albedo: np.ndarray | None = None, normal: np.ndarray | None = None) -> np.ndarray:
-    """Intel Open Image Denoise (pyoidn, CPU), HDR mode, albedo+normal guided."""
+def denoise(color: np.ndarray, albedo: np.ndarray | None = None, normal: np.ndarray | None = None,
+            quality: str = "high") -> np.ndarray:
+    """Intel Open Image Denoise (pyoidn, CPU), HDR mode, albedo+normal guided, at OIDN's `quality`."""
     import pyoidn
 
     c = np.ascontiguousarray(np.maximum(color, 0.0), dtype=np.float32)
     a = None if albedo is None else np.ascontiguousarray(np.clip(albedo, 0.0, 1.0), dtype=np.float32)
     n = None if normal is None else np.ascontiguousarray(np.clip(normal, -1.0, 1.0), dtype=np.float32)
-    out = pyoidn.denoise(c, a, n, hdr=True, quality="high")
+    out = pyoidn.denoise(c, a, n, hdr=True, quality=quality)
     return np.maximum(np.asarray(out, dtype=np.float32), 0.0)
 
 
@@ -86,11 +87,17 @@ def _oidn_guides(albedo: np.ndarray, normal: np.ndarray, depth: np.ndarray) -> t
     return albedo, normal
 
 
-def render_stage(stage: Stage, preset: Preset | str = "ci", seed: int = 0) -> RenderResult:
-    """Render a Stage at a preset: denoised colour plus raw colour and guide layers."""
+def render_stage(stage: Stage, preset: Preset | str = "ci", seed: int = 0, *,
+                 denoise_quality: str = "high") -> RenderResult:
+    """Render a Stage at a preset: denoised colour plus raw colour and guide layers.
+
+    denoise_quality: OIDN's filter quality ("high" for stills; animation frames pass their preset's
+    `frame_denoise`)."""
     import mitsuba as mi
 
     preset = get_preset(preset)
+    if denoise_quality not in DENOISE_QUALITIES:
+        raise ValueError(f"denoise_quality must be one of {', '.join(DENOISE_QUALITIES)}, got {denoise_quality!r}")
     if not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**31:
         raise ValueError(f"seed must be an integer in [0, 2**31), got {seed!r}")
     variant = select_variant()
@@ -110,7 +117,7 @@ def render_stage(stage: Stage, preset: Preset | str = "ci", seed: int = 0) -> Re
     albedo, normal, depth = _guides(guides)
     raw = np.nan_to_num(raw[..., :3], nan=0.0, posinf=0.0, neginf=0.0)
     if preset.denoise:
-        color = denoise(raw, *_oidn_guides(albedo, normal, depth))
+        color = denoise(raw, *_oidn_guides(albedo, normal, depth), quality=denoise_quality)
     else:
         color = raw.copy()
     t3 = time.perf_counter()
