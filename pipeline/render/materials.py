@@ -9,7 +9,8 @@
     shell   -> mask(opacity) around a two-sided glossy principled with a darkened tint: a
                see-through sphere whose shading and soft-box highlights (front and inner
                back face) outline it on the white studio while everything inside stays
-               readable.  Masks need `volpath` (scene.py picks it) for see-through shadows;
+               readable.  Masks need an integrator with see-through shadows (`seethrough`,
+               scene.py picks it);
                thindielectric looked nicer but blocks shadow rays, so curves inside shells
                would be lit only by BSDF sampling (noisy key light, black-ish shadows).
     metal   -> roughconductor with a tinted perfect mirror (material "none")
@@ -79,6 +80,6 @@ def bsdf_dict(spec: str | Material, vertex_colours: bool = False) -> dict:
 
 
 def is_masked(spec: str | Material) -> bool:
-    """See-through (mask) surfaces: the scene needs `volpath` so shadow rays pass through them."""
+    """See-through (mask) surfaces: the scene needs `seethrough` so shadow rays pass through them."""
     m = material(spec)
     return m.kind == "shell" or m.opacity < 1.0

@@ -58,14 +58,18 @@ def sampler_dict(spp: int) -> dict:
 
 
 def path_integrator(preset: Preset, stage: Stage | None = None) -> dict:
-    """Plain `path`; `volpath` when the stage has see-through (mask) surfaces.
+    """Plain `path`; `seethrough` (pipeline/render/integrator.py) when the stage has see-through
+    (mask) surfaces.
 
     Mitsuba's `path` treats masks as opaque for shadow rays (a shell casts a black, noisy
-    shadow and its inside gets no direct key light); `volpath` evaluates their null
-    transmission.  It costs ~1.4x, so only stages with masks pay it.
+    shadow and its inside gets no direct key light).  `volpath` evaluates their null transmission
+    but costs 1.6-2.2x `path` on the shell figures; `seethrough` gives the same light transport
+    (tests/render/test_integrator.py) at ~1.7x less than `volpath`.
     """
     masked = stage is not None and any(is_masked(s.look) for s in stage.shapes)
-    return {"type": "volpath" if masked else "path", "max_depth": int(preset.max_depth), "hide_emitters": False}
+    if masked:
+        return {"type": "seethrough", "max_depth": int(preset.max_depth)}
+    return {"type": "path", "max_depth": int(preset.max_depth), "hide_emitters": False}
 
 
 def aov_integrator() -> dict:
@@ -77,6 +81,9 @@ def load_integrators(preset: Preset, stage: Stage | None = None):
     """(beauty, aov) integrator objects for `mi.render(..., integrator=...)`."""
     import mitsuba as mi
 
+    from pipeline.render.integrator import register
+
+    register()
     return mi.load_dict(path_integrator(preset, stage)), mi.load_dict(aov_integrator())
 
 

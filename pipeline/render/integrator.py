@@ -1,0 +1,150 @@
+"""`seethrough`: a path tracer for stages with see-through (mask) surfaces, ~1.7x faster than `volpath`.
+
+Why not the stock integrators (docs/design.md §5):
+
+* `path` treats a mask as opaque for shadow rays: a glass shell casts a black, noisy shadow and what
+  is inside it gets no direct key light.
+* `volpath` gets that right, but on the shell figures it costs 1.6-2.2x `path`. The paths bounce
+  between the see-through walls, and its general medium and null-interface machinery runs at every
+  crossing.
+
+What `seethrough` does differently, at each hit of a mask wall with null transmission τ = 1 − opacity:
+
+* **Pass.** With probability τ the path passes straight through, with weight 1. This is not a path
+  vertex: no light sample is taken, and it does not count towards `max_depth`. At most `max_walls`
+  crossings are allowed per path, 16 by default.
+* **Surface event.** Otherwise the vertex is a surface event of the mask's nested BSDF: the mask's
+  eval and pdf are divided by its opacity, and its sample is drawn from the nested BSDF.
+* **Shadow rays** pass every wall and multiply its τ into their transmission (up to `max_walls`); an
+  opaque surface ends them.
+
+Everything else is `path`: next-event estimation with MIS (power heuristic), Russian roulette from
+`rr_depth`, and `max_depth`. It is unbiased for the same light transport as `volpath` with masks and no
+media: tests/render/test_integrator.py checks a white furnace and the mean of a shell scene against
+`volpath`.
+"""
+
+from __future__ import annotations
+
+_REGISTERED: set[str] = set()  # variants this integrator is registered for
+# drjit and mitsuba, bound by register(): importing them at module import would load libLLVM before
+# pipeline.render.variant chose it.  Module globals (not closure variables), because @dr.syntax
+# recompiles `sample` against the module's globals.
+dr = mi = None
+
+
+def _mis(a, b):
+    a2 = a * a
+    return dr.detach(dr.select(a2 > 0, a2 / (a2 + b * b), 0))
+
+
+def register() -> None:
+    """Register `seethrough` with Mitsuba for the current variant (idempotent)."""
+    global dr, mi
+    import drjit as dr
+    import mitsuba as mi
+
+    variant = mi.variant()
+    if variant in _REGISTERED:
+        return
+
+    class SeeThrough(mi.SamplingIntegrator):
+        def __init__(self, props):
+            super().__init__(props)
+            self.max_depth = int(props.get("max_depth", 12))
+            self.rr_depth = int(props.get("rr_depth", 5))
+            self.max_walls = int(props.get("max_walls", 16))
+            if props.get("hide_emitters", False):
+                raise ValueError("seethrough: hide_emitters is not supported (the studio shows its emitters)")
+            if self.max_depth < 1 or self.rr_depth < 1 or self.max_walls < 0:
+                raise ValueError("seethrough: max_depth and rr_depth must be >= 1 and max_walls >= 0, got "
+                                 f"{self.max_depth}, {self.rr_depth}, {self.max_walls}")
+
+        @dr.syntax
+        def _transmission(self, scene, si, ds, active):
+            """Product of the null transmissions of the walls between si and the light sample ds."""
+            ray = si.spawn_ray_to(ds.p)
+            trans = mi.Float(1.0)
+            crossed = mi.UInt32(0)
+            alive = mi.Bool(active)
+            while dr.hint(alive, max_iterations=-1, label="seethrough shadow"):
+                hit_si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=False, active=alive)
+                hit = alive & hit_si.is_valid()
+                tau = dr.mean(mi.unpolarized_spectrum(hit_si.bsdf(ray).eval_null_transmission(hit_si, hit)))
+                trans[hit] *= tau
+                crossed[hit] += 1
+                alive = hit & (trans > 0) & (crossed <= self.max_walls)
+                rest = ray.maxt - hit_si.t
+                onward = hit_si.spawn_ray(ray.d)
+                onward.maxt = rest * (1.0 - mi.math.ShadowEpsilon)
+                ray[alive] = onward
+            return dr.select(crossed <= self.max_walls, trans, 0.0)
+
+        @dr.syntax
+        def sample(self, scene, sampler, ray, medium=None, active=True):
+            ctx = mi.BSDFContext()
+            ray = mi.Ray3f(ray)
+            depth = mi.UInt32(0)
+            walls = mi.UInt32(0)
+            L = mi.Spectrum(0.0)
+            beta = mi.Spectrum(1.0)
+            eta = mi.Float(1.0)
+            active = mi.Bool(active)
+            prev_si = dr.zeros(mi.SurfaceInteraction3f)
+            prev_pdf = mi.Float(1.0)
+            prev_delta = mi.Bool(True)
+
+            while dr.hint(active, max_iterations=-1, label="seethrough"):
+                si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=(depth == 0))
+                bsdf = si.bsdf(ray)
+                tau = dr.select(si.is_valid(),
+                                dr.mean(mi.unpolarized_spectrum(bsdf.eval_null_transmission(si))), 0.0)
+                passing = active & si.is_valid() & (walls < self.max_walls) & (sampler.next_1d() < tau)
+                surface = active & ~passing
+                scale = dr.rcp(dr.maximum(1.0 - tau, 1e-6))  # surface event: the nested BSDF
+
+                # Emission where the path arrives (MIS against the light sample of the last vertex).
+                ds = mi.DirectionSample3f(scene, si=si, ref=prev_si)
+                em_pdf = scene.pdf_emitter_direction(prev_si, ds, ~prev_delta)
+                L[surface] += beta * _mis(prev_pdf, em_pdf) * ds.emitter.eval(si, surface)
+
+                go = surface & (depth + 1 < self.max_depth) & si.is_valid()
+
+                # Light sample: shadow ray through the walls.
+                go_em = go & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Smooth)
+                dse, em_weight = scene.sample_emitter_direction(si, sampler.next_2d(), False, go_em)
+                go_em &= dse.pdf != 0.0
+                trans = self._transmission(scene, si, dse, go_em)
+                value, pdf_b = bsdf.eval_pdf(ctx, si, si.to_local(dse.d), go_em)
+                mis_em = dr.select(dse.delta, 1.0, _mis(dse.pdf, pdf_b * scale))
+                L[go_em] += beta * mis_em * (value * scale) * em_weight * trans
+
+                # BSDF sample.  A mask samples its nested BSDF when u < opacity: u in [0, 1 - tau)
+                # gives weight = the nested weight and pdf = opacity x the nested pdf.
+                bs, bsdf_weight = bsdf.sample(ctx, si, sampler.next_1d() * (1.0 - tau), sampler.next_2d(), go)
+                beta[go] *= bsdf_weight
+                eta[go] *= bs.eta
+                prev_si[surface] = dr.detach(si, True)
+                prev_pdf[surface] = bs.pdf * scale
+                prev_delta[surface] = mi.has_flag(bs.sampled_type, mi.BSDFFlags.Delta)
+                ray[go] = si.spawn_ray(si.to_world(bs.wo))
+                ray[passing] = si.spawn_ray(ray.d)
+                walls[passing] += 1
+                depth[surface] += 1
+
+                beta_max = dr.max(mi.unpolarized_spectrum(beta))
+                rr_prob = dr.minimum(beta_max * eta * eta, 0.95)
+                rr = go & (depth >= self.rr_depth)
+                beta[rr] *= dr.rcp(rr_prob)
+                survive = ~rr | (sampler.next_1d() < rr_prob)
+                active = passing | (go & survive & (beta_max != 0))
+            return L, depth != 0, []
+
+        def aov_names(self):
+            return []
+
+        def to_string(self):
+            return f"SeeThrough[max_depth={self.max_depth}, rr_depth={self.rr_depth}, max_walls={self.max_walls}]"
+
+    mi.register_integrator("seethrough", lambda props: SeeThrough(props))
+    _REGISTERED.add(variant)

@@ -1,0 +1,88 @@
+"""The `seethrough` integrator (pipeline/render/integrator.py) against closed forms and `volpath`."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from render_helpers import shell_scene
+
+from pipeline.presets import get_preset
+
+
+def _furnace(mi, nested: dict, opacity: float):
+    """A see-through sphere (mask around `nested`) in a constant environment of radiance 1."""
+    return mi.load_dict({
+        "type": "scene",
+        "env": {"type": "constant", "radiance": {"type": "rgb", "value": 1.0}},
+        "sensor": {"type": "perspective", "fov": 40,
+                   "to_world": mi.ScalarTransform4f().look_at(origin=[0, -4, 0], target=[0, 0, 0], up=[0, 0, 1]),
+                   "film": {"type": "hdrfilm", "width": 32, "height": 32, "rfilter": {"type": "box"}},
+                   "sampler": {"type": "independent", "sample_count": 64}},
+        "ball": {"type": "sphere", "radius": 1.0,
+                 "bsdf": {"type": "mask", "opacity": opacity, "bsdf": {"type": "twosided", "bsdf": nested}}},
+    })
+
+
+def _render(mi, scene, integrator: dict, spp: int, seed: int = 0) -> np.ndarray:
+    from pipeline.render.integrator import register
+
+    register()
+    return np.array(mi.render(scene, integrator=mi.load_dict(integrator), spp=spp, seed=seed))[..., :3]
+
+
+@pytest.mark.parametrize("opacity", [0.0, 0.3, 1.0])
+def test_white_furnace_is_one_through_see_through_walls(pr, opacity):
+    """A white (albedo 1) see-through sphere in a white environment neither adds nor loses light: every
+    pixel's expected value is 1.  A double-counted light sample (the first version weighted it by
+    1/opacity twice) gives 1.21 at opacity 0.3."""
+    import mitsuba as mi
+
+    scene = _furnace(mi, {"type": "diffuse", "reflectance": {"type": "rgb", "value": 1.0}}, opacity)
+    img = _render(mi, scene, {"type": "seethrough", "max_depth": 64}, spp=256)
+    centre = img[10:22, 10:22].mean()
+    assert centre == pytest.approx(1.0, abs=0.01)
+
+
+def test_glossy_shell_matches_volpath(pr):
+    """The shells' BSDF (mask around a two-sided principled): the same pixels as `volpath`, which
+    handles the masks' null transmission in its own way, to Monte Carlo noise."""
+    import mitsuba as mi
+
+    nested = {"type": "principled", "base_color": {"type": "rgb", "value": 0.5}, "roughness": 0.3,
+              "metallic": 0.0, "specular": 1.0, "spec_tint": 0.0}
+    scene = _furnace(mi, nested, 0.3)
+    ours = _render(mi, scene, {"type": "seethrough", "max_depth": 64}, spp=512, seed=1)
+    ref = _render(mi, scene, {"type": "volpath", "max_depth": 64}, spp=512, seed=2)
+    assert ours[10:22, 10:22].mean() == pytest.approx(ref[10:22, 10:22].mean(), abs=0.01)
+    assert ours[10:22, 10:22].mean() < 0.9  # the absorbing shell darkens: the test can tell
+
+
+def test_project_shell_scene_matches_volpath_in_the_studio(pr):
+    """A project stage with a shell, in the studio (key light, floor, environment): `seethrough`, which
+    scene.py picks for it, gives volpath's image to noise, region by region."""
+    import mitsuba as mi
+
+    from pipeline.render.scene import build_scene, path_integrator
+
+    stage = shell_scene()
+    preset = get_preset("ci").override(width=64, height=36)
+    assert path_integrator(preset, stage)["type"] == "seethrough"
+    scene, _ = build_scene(stage, preset, {})
+    ours = _render(mi, scene, path_integrator(preset, stage), spp=1024, seed=3)
+    ref = _render(mi, scene, {"type": "volpath", "max_depth": preset.max_depth}, spp=1024, seed=4)
+    # 4 x 4 blocks of 16 x 9 pixels: each block's mean within 2% (noise at 1024 spp is ~0.5%)
+    blocks = lambda x: x.reshape(4, 9, 4, 16, 3).mean(axis=(1, 3))  # noqa: E731
+    np.testing.assert_allclose(blocks(ours), blocks(ref), rtol=0.02, atol=0.01)
+
+
+def test_path_is_used_without_masks_and_seethrough_refuses_hidden_emitters(pr):
+    import mitsuba as mi
+    from render_helpers import tube_scene
+
+    from pipeline.render.integrator import register
+    from pipeline.render.scene import path_integrator
+
+    assert path_integrator(get_preset("ci"), tube_scene())["type"] == "path"
+    register()
+    with pytest.raises(Exception, match="hide_emitters is not supported"):
+        mi.load_dict({"type": "seethrough", "hide_emitters": True})
