@@ -23,7 +23,7 @@ def main(fig_id, step, width, height, spp, denoise, out):
     from pipeline.presets import get_preset
     from pipeline.render import render_stage
 
-    stage = discover().figures[fig_id].stage(step - 1)
+    stage = discover(lazy=True).figures[fig_id].stage(step - 1)  # imports only this figure's module
     preset = get_preset("draft").override(width=width, height=height, spp=spp, denoise=denoise)
     t0 = time.perf_counter()
     res = render_stage(stage, preset, seed=1)
