@@ -32,9 +32,11 @@ def steady_arc(axis, angle, *, radius, start, center, pitch, tube_radius=0.012, 
 
     Returns [arc]: one Shape (role "arc", anchored along the arc, like `angle_arc`'s): a tube along
     `arc_points` to where the head begins, and an arrowhead along the arc's last stretch ending exactly
-    at the point of `angle`.
+    at the point of `angle`.  An arc shorter than two arrowheads (12 tube radii along it) is drawn
+    thinner in proportion, so at angle 0 it vanishes instead of leaving a speck.
     """
     angle = max(float(angle), 1e-3)
+    tube_radius = float(tube_radius) * min(1.0, angle / (12.0 * float(tube_radius) / float(radius)))
     head = min(6.0 * tube_radius / radius, 0.5 * angle)  # radians of arc under the head
     body = arc_points(axis, angle - 0.75 * head, radius=radius, start=start, center=center, pitch=pitch,
                       samples=samples)
