@@ -17,7 +17,8 @@ bounding sphere (centre c, radius r) so every figure is lit alike at any scale:
   backdrop and only the soft contact and key shadows show (a physically rendered "shadow
   catcher").
 * camera: pinhole `perspective`, fov_axis "x", from `stage.placed_camera(W/H)`; box filter;
-  multijitter sampler (spp a power of four: a power of two that is also a square).
+  multijitter sampler (spp a square: it stratifies on a square grid).
+* environment: a constant sky, reached by BSDF sampling only (ENV_SAMPLING_WEIGHT).
 """
 
 from __future__ import annotations
@@ -44,6 +45,12 @@ KEY_SIDE = 0.75  # share of "left" versus "towards the camera" in the key's head
 FLOOR_GAP = 0.01  # floor below the lowest point, in scene radii
 FLOOR_RADIUS = 60.0  # in scene radii
 FLOOR_MIN_ALBEDO = 0.3
+# Light sampling picks the environment with this weight (the key's is 1).  0: the constant sky is
+# reached by BSDF sampling only.  Its light samples are uniform on the whole sphere, so half of
+# them point under the floor, and on the diffuse floor (most of every picture) a cosine-weighted
+# BSDF sample of a constant sky has almost no variance: per-pixel variance halves on
+# frame_evolution_motion and FLIP at 16 spp drops by 8-16% (README, Time to a clean slide).
+ENV_SAMPLING_WEIGHT = 0.0
 
 
 def _aov_spec() -> str:
@@ -302,7 +309,8 @@ def studio_dict(stage: Stage, camera: Camera, preset: Preset) -> dict:
                      "rfilter": {"type": "box"}, "pixel_format": "rgb", "component_format": "float32"},
             "sampler": sampler_dict(preset.spp),
         },
-        "environment": {"type": "constant", "radiance": {"type": "rgb", "value": [ENV_RADIANCE] * 3}},
+        "environment": {"type": "constant", "radiance": {"type": "rgb", "value": [ENV_RADIANCE] * 3},
+                        "sampling_weight": ENV_SAMPLING_WEIGHT},
         "key": {
             "type": "rectangle",
             "to_world": T().look_at(origin=key["position"].tolist(), target=key["target"].tolist(),

@@ -89,3 +89,34 @@ def test_small_or_flat_fit_sets_are_kept_whole():
     assert _hull_points(small) is small
     flat = np.column_stack([np.random.default_rng(2).normal(size=(HULL_ABOVE + 10, 2)), np.zeros(HULL_ABOVE + 10)])
     assert len(_hull_points(flat)) == len(flat)
+
+
+def test_sky_reached_by_bsdf_sampling_only_is_unbiased_and_less_noisy(pr):
+    """ENV_SAMPLING_WEIGHT = 0: the constant sky gets no light samples, only BSDF samples.  Same mean
+    image as with the sky light-sampled (weight 1) to Monte Carlo noise, block by block, and lower
+    per-pixel variance (0.87x here, where the helix fills the picture; 0.54x on
+    part3/frame_evolution_motion at 480x270, which is mostly floor)."""
+    import mitsuba as mi
+    from render_helpers import tube_scene
+
+    from pipeline.presets import get_preset
+    from pipeline.render import scene as scene_mod
+
+    stage = tube_scene()
+    preset = get_preset("ci").override(width=64, height=36)
+    assert scene_mod.ENV_SAMPLING_WEIGHT == 0.0
+    assert scene_mod.studio_dict(stage, stage.placed_camera(16 / 9), preset)["environment"]["sampling_weight"] == 0.0
+    integrator = mi.load_dict(scene_mod.path_integrator(preset, stage))
+    images = {}
+    for weight in (0.0, 1.0):
+        scene_mod.ENV_SAMPLING_WEIGHT = weight
+        try:
+            scene, _ = scene_mod.build_scene(stage, preset, {})
+        finally:
+            scene_mod.ENV_SAMPLING_WEIGHT = 0.0
+        images[weight] = np.stack([np.array(mi.render(scene, integrator=integrator, seed=s, spp=16))[..., :3]
+                                   for s in range(16)])
+    blocks = lambda x: x.reshape(4, 9, 4, 16, 3).mean(axis=(1, 3))  # noqa: E731
+    np.testing.assert_allclose(blocks(images[0.0].mean(0)), blocks(images[1.0].mean(0)), rtol=0.01, atol=0.005)
+    var0, var1 = (images[w].mean(-1).var(0, ddof=1).mean() for w in (0.0, 1.0))
+    assert var0 < 0.95 * var1
