@@ -9,7 +9,7 @@ the cache that run filled (warm).  In each, frames 0, 1, ..., n-1 are rendered i
 pays the kernel compiles, or loads them from the cache; the later ones should reuse them: one scene
 structure in every frame), then frame n-1 once more (its warm time).  "later" is the median of frames
 1..n-1 (this VM's single timings scatter by +-30%), and every frame's seconds are printed too.  Frames are rendered as
-`pipeline build` renders them (render_image at the preset's `frame_denoise`), without the PNG write.
+`pipeline build` renders them (render_image at the preset's `frame_spp` and `frame_denoise`), without the PNG write.
 
 "Naive" is a loop of stills: each frame a fresh process (`--naive` of them, warm kernel cache) that
 imports the pipeline, builds the scene and renders it, timed as the whole process.  The 120-frame
@@ -57,7 +57,7 @@ def per_frame(fig_id: str, preset_name: str, n: int) -> dict:
     def one(k):
         stage = spec.frame_stage(k)
         t0 = time.perf_counter()
-        render_image(stage, preset, seed, spec.title, denoise_quality=preset.frame_denoise)
+        render_image(stage, preset.for_frames(), seed, spec.title, denoise_quality=preset.frame_denoise)
         return time.perf_counter() - t0
 
     times = [one(k) for k in range(n)]
@@ -100,7 +100,7 @@ def stability(spec, preset, k):
 
     a, b = animation_seed(spec.id), (animation_seed(spec.id) + 104729) % 2**31
     s0, s1 = spec.frame_stage(k), spec.frame_stage(k + 1)
-    r = {(f, s): render_stage(st, preset, seed=s, denoise_quality=preset.frame_denoise)
+    r = {(f, s): render_stage(st, preset.for_frames(), seed=s, denoise_quality=preset.frame_denoise)
          for f, st in ((0, s0), (1, s1)) for s in (a, b)}
     g0, g1 = r[(0, a)], r[(1, a)]
     same = (np.all(np.abs(g0.albedo - g1.albedo) < 1e-3, axis=-1)
@@ -130,7 +130,7 @@ def child_main(argv):
     from pipeline.render import render_image
 
     spec, preset = discover().figures[a.fig], get_preset(a.preset)
-    render_image(spec.frame_stage(a.frame), preset, animation_seed(spec.id), spec.title,
+    render_image(spec.frame_stage(a.frame), preset.for_frames(), animation_seed(spec.id), spec.title,
                  denoise_quality=preset.frame_denoise)
     print("{}")
 
@@ -179,7 +179,8 @@ def main(argv=None):
         spec = discover().figures[STABLE]
         preset = get_preset("ci")
         st = stability(spec, preset, spec.frames // 4)
-        print(f"temporal stability, {STABLE} frames {spec.frames // 4}->{spec.frames // 4 + 1} at ci, OIDN "
+        print(f"temporal stability, {STABLE} frames {spec.frames // 4}->{spec.frames // 4 + 1} at ci, "
+              f"{preset.frame_spp} spp, OIDN "
               f"{preset.frame_denoise} ({100 * st['still_share']:.0f}% of pixels still), mean |Δ| in 8-bit sRGB "
               "over still pixels:")
         print(f"  same seed, frame k vs k+1: {st['same_seed_k_k1']:.3f}")

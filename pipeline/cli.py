@@ -31,7 +31,14 @@ EPILOG = """examples:
   python -m pipeline clean -q ci                    remove the ci outputs
 """
 
-PRESET_HELP = "; ".join(f"{p.name}: {p.width}x{p.height}, {p.spp} spp" for p in PRESETS.values())
+
+def _samples_help(p) -> str:
+    if p.max_frames == 0:
+        return f"{p.spp} spp"
+    return f"{p.frame_spp} spp frames only" if not p.stills else f"{p.spp} spp ({p.frame_spp} a frame)"
+
+
+PRESET_HELP = "; ".join(f"{p.name}: {p.width}x{p.height}, {_samples_help(p)}" for p in PRESETS.values())
 
 
 def _quality(parser: argparse.ArgumentParser, default: str = "final") -> None:
@@ -103,7 +110,8 @@ def _parser() -> argparse.ArgumentParser:
     _quality(b)
     b.add_argument("--width", type=int, help="override the preset's width (pixels)")
     b.add_argument("--height", type=int, help="override the preset's height (pixels)")
-    b.add_argument("--spp", type=int, help="override the preset's samples per pixel (a power of four: 4, 16, 64, ...)")
+    b.add_argument("--spp", type=int,
+                   help="override the preset's samples per pixel, stills and frames (a square: 4, 9, 16, 25, 64, ...)")
     b.add_argument("--force", action="store_true", help="re-render even when the cache is fresh")
     b.add_argument("--frames", metavar="A:B", type=_frame_range,
                    help="animations: only frames A <= k < B (0-based, as in frameNNN.png; A: or :B open)")

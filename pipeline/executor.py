@@ -193,15 +193,15 @@ class ImageMaker:
         return combine("content", stage_digest(stage), spec.title, spec.source_digest(), render_code, *self._common)
 
     def frame_content_key(self, spec: FigureSpec, stage, seed: int) -> str:
-        """A frame's content key: the scene, title, seed, render code, preset (and its frame_denoise),
-        variant and versions.
+        """A frame's content key: the scene, title, seed, render code, preset (and its frame_spp and
+        frame_denoise), variant and versions.
 
         Unlike a still's it leaves out the scene module's source hash: everything that reaches a
         frame's pixels is in its stage digest, so an edit that changes some frames re-renders only
         those (a 120-frame animation would otherwise re-render whole for any edit of its file).
         """
         return combine("frame", stage_digest(stage), spec.title, seed, code_digest(RENDER_SOURCES),
-                       f"denoise={self.preset.frame_denoise}", *self._common)
+                       f"spp={self.preset.frame_spp}", f"denoise={self.preset.frame_denoise}", *self._common)
 
     def files_of(self, spec: FigureSpec, kind: str, index: int) -> dict[str, Path]:
         """The files image (`kind`, `index`) of `spec` is written to under `root`."""
@@ -271,7 +271,8 @@ class ImageMaker:
     def _render_frame(self, spec: FigureSpec, frame: int, stage, seed: int) -> dict:
         from pipeline.render import render_image, write_png
 
-        rgb, _, timings = render_image(stage, self.preset, seed, spec.title, denoise_quality=self.preset.frame_denoise)
+        rgb, _, timings = render_image(stage, self.preset.for_frames(), seed, spec.title,
+                                       denoise_quality=self.preset.frame_denoise)
         files = frame_paths(self.preset.key, spec.id, frame, self.root)
         files["png"].parent.mkdir(parents=True, exist_ok=True)
         tw = time.perf_counter()
@@ -365,7 +366,7 @@ class Builder(ImageMaker):
 
     def frame_source_key(self, spec: FigureSpec) -> str:
         return combine("frame-source", self.source_key(spec), spec.frames, animation_seed(spec.id),
-                       f"denoise={self.preset.frame_denoise}")
+                       f"spp={self.preset.frame_spp}", f"denoise={self.preset.frame_denoise}")
 
     def _animation(self, spec: FigureSpec, report: BuildReport, skey: str | None = None) -> None:
         """Render the stale frames of `spec`, then (re-)encode its video when every frame is there."""

@@ -6,13 +6,14 @@ A preset's `key` is its identity for caches and manifests: the name plus any ove
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 
-def _pow4(n: int) -> bool:
-    """1, 4, 16, 64, 256, 1024, ...: a power of two (deterministic, stratified) that is also a
-    square (Mitsuba's multijitter stratifies on a square grid and rounds other counts up)."""
-    return isinstance(n, int) and n > 0 and n & (n - 1) == 0 and (n.bit_length() - 1) % 2 == 0
+def _square(n: int) -> bool:
+    """1, 4, 9, 16, 25, ...: Mitsuba's multijitter stratifies on a square grid and rounds other
+    counts up to the next square."""
+    return isinstance(n, int) and not isinstance(n, bool) and n > 0 and math.isqrt(n) ** 2 == n
 
 
 MIN_SIDE, MAX_SIDE = 8, 16384  # pixels a side
@@ -22,9 +23,10 @@ DENOISE_QUALITIES = ("high", "balanced", "fast")  # OIDN's filter qualities (pyo
 
 @dataclass(frozen=True)
 class Preset:
-    """name; width x height pixels; spp (beauty, a power of four); aov_spp (albedo/normal/depth
+    """name; width x height pixels; spp (a still's beauty pass, a square); aov_spp (albedo/normal/depth
     guide pass); max_depth (path length, >= 8 so glass reads); denoise (OIDN on the CPU);
-    frame_denoise (OIDN's quality for animation frames; stills always use "high")."""
+    frame_spp and frame_denoise (an animation frame's beauty samples and OIDN quality; stills
+    always use `spp` and "high")."""
 
     name: str
     width: int
@@ -39,10 +41,12 @@ class Preset:
     # Neither changes a pixel of any image, so neither is in the cache keys (`as_dict`).
     max_frames: int | None = None
     stills: bool = True
-    # OIDN quality of animation frames: "fast" halves the denoiser's time (0.96 -> 0.48 s at 960x540)
-    # for +0.004-0.005 FLIP (the numbers: README, Animations).  It is in the frames' cache keys only
-    # (executor.ImageMaker.frame_content_key): it changes no still.
-    frame_denoise: str = "fast"
+    # Animation frames: 9 spp with OIDN "high" is cleaner than 16 spp with "fast" and cheaper (draft,
+    # part3/frame_evolution_motion frame 119: FLIP 0.0182 in 3.3 s against 0.0196 in 4.4 s; the
+    # numbers: README, Animations).  Both are in the frames' cache keys only
+    # (executor.ImageMaker.frame_content_key): they change no still.
+    frame_spp: int = 9
+    frame_denoise: str = "high"
 
     def __post_init__(self):
         for what in ("width", "height"):
@@ -50,12 +54,12 @@ class Preset:
             if not isinstance(n, int) or not MIN_SIDE <= n <= MAX_SIDE:
                 raise ValueError(f"preset {self.name!r}: {what} must be a whole number of pixels from {MIN_SIDE} "
                                  f"to {MAX_SIDE}, got {n!r}")
-        for what in ("spp", "aov_spp"):
+        for what in ("spp", "aov_spp", "frame_spp"):
             n = getattr(self, what)
-            if not _pow4(n) or n > MAX_SPP:
+            if not _square(n) or n > MAX_SPP:
                 raise ValueError(
-                    f"preset {self.name!r}: {what} must be a power of four (1, 4, 16, 64, 256, 1024: "
-                    f"a square power of two for the stratified multijitter sampler) up to {MAX_SPP}, got {n}"
+                    f"preset {self.name!r}: {what} must be a square (1, 4, 9, 16, 25, 36, 64, ...: the "
+                    f"multijitter sampler stratifies on a square grid) up to {MAX_SPP}, got {n!r}"
                 )
         if self.max_frames is not None and (not isinstance(self.max_frames, int) or self.max_frames < 0):
             raise ValueError(f"preset {self.name!r}: max_frames must be None or an integer >= 0, "
@@ -71,6 +75,10 @@ class Preset:
         """Identity string: 'final', or 'ci+spp=32' / 'ci+width=64+height=48' when overridden."""
         return "+".join([self.name, *(f"{k}={v}" for k, v in self.overrides)])
 
+    def for_frames(self) -> Preset:
+        """The preset an animation frame renders at: `spp` replaced by `frame_spp` (same key)."""
+        return self if self.frame_spp == self.spp else replace(self, spp=self.frame_spp)
+
     @property
     def aspect(self) -> float:
         return self.width / self.height
@@ -78,7 +86,8 @@ class Preset:
     def override(self, width: int | None = None, height: int | None = None, spp: int | None = None,
                  aov_spp: int | None = None, max_depth: int | None = None,
                  denoise: bool | None = None) -> Preset:
-        """A new preset with some values changed; the changes become part of its key."""
+        """A new preset with some values changed; the changes become part of its key.  An `spp`
+        override sets the frames' samples too (`frame_spp`)."""
         changes = {k: v for k, v in dict(width=width, height=height, spp=spp, aov_spp=aov_spp,
                                            max_depth=max_depth, denoise=denoise).items()
                    if v is not None and v != getattr(self, k)}
@@ -88,7 +97,8 @@ class Preset:
         merged.update(changes)
         order = ("width", "height", "spp", "aov_spp", "max_depth", "denoise")
         overrides = tuple((k, merged[k]) for k in order if k in merged)
-        return replace(self, **changes, overrides=overrides)
+        frames = {"frame_spp": changes["spp"]} if "spp" in changes else {}
+        return replace(self, **changes, **frames, overrides=overrides)
 
     def as_dict(self) -> dict:
         return {"name": self.name, "key": self.key, "width": self.width, "height": self.height,
@@ -101,8 +111,8 @@ class Preset:
 #   480x270:    1 spp 0.069, 4 spp 0.037, 16 spp 0.024, 64 spp 0.016, 256 spp 0.010 (raw 16 spp: 0.033)
 #   1920x1080:  4 spp 0.026, 16 spp 0.018, 64 spp 0.013  (raw 16 spp: 0.032)
 #   shell scene (volpath), 480x270: 16 spp 0.022, 64 spp 0.016
-# final: the smallest admissible spp reaching FLIP <= 0.02 at 1920x1080 is 16 (spp must be a
-# power of four); render ~5 s on two idle cores (13 s under load), a shell figure ~2-3x that.
+# final: the smallest power of four reaching FLIP <= 0.02 at 1920x1080 is 16; render ~5 s on two
+# idle cores (13 s under load), a shell figure ~2-3x that.
 # ci: 16 spp costs ~0.3 s at 320x180 and keeps the noise floor of CI image diffs low.
 # max_depth is the same everywhere so a ci image looks like its final image (glass needs >= 8).
 # anim_ci: the animations' CI check: 320x180 (the ci size: at 160x90 the pixel minimums of titles, captions and labels

@@ -133,33 +133,44 @@ def test_ci_preset_renders_no_frames_and_anim_ci_no_stills(tmp_path):
     assert Builder(TINY_ANIM, root=tmp_path / "b").planned([s]) == 3
 
 
-def test_frames_denoise_at_the_presets_frame_quality_and_stills_at_high(tmp_path, monkeypatch):
-    """Animation frames go through OIDN at `preset.frame_denoise` ("fast" in the stock presets), stills at
-    "high"; the frame quality is in the frames' cache keys, so changing it re-renders the frames only."""
+def test_frames_render_at_the_presets_frame_spp_and_quality_and_stills_at_their_own(tmp_path, monkeypatch):
+    """Animation frames render at `preset.frame_spp` and go through OIDN at `preset.frame_denoise`
+    (9 spp, "high" in the stock presets), stills at `spp` and "high"; both frame settings are in the
+    frames' cache keys, so changing one re-renders the frames only."""
+    from pipeline.render import image as image_mod
     from pipeline.render import render as render_mod
 
-    seen = []
-    real = render_mod.denoise
+    seen, spps = [], []
+    real, real_stage = render_mod.denoise, image_mod.render_stage
 
     def spy(color, albedo=None, normal=None, quality="high"):
         seen.append(quality)
         return real(color, albedo, normal, quality=quality)
 
+    def spy_stage(stage, preset, **kw):
+        spps.append(preset.spp)
+        return real_stage(stage, preset, **kw)
+
     monkeypatch.setattr(render_mod, "denoise", spy)
-    assert {p.frame_denoise for p in (get_preset("anim_ci"), get_preset("draft"), get_preset("final"))} == {"fast"}
+    monkeypatch.setattr(image_mod, "render_stage", spy_stage)
+    stock = [get_preset(name) for name in ("anim_ci", "draft", "final")]
+    assert {(p.spp, p.frame_spp, p.frame_denoise) for p in stock} == {(16, 9, "high")}
     s = anim_spec(tmp_path, "dn", lambda step=None, *, t=None: small_stage(x=t or 0.0), frames=2, steps=1)
     out = tmp_path / "figures"
-    Builder(TINY_ANIM, root=out).build([s])
-    assert seen == ["fast", "fast"]
-    seen.clear()
+    tiny = dataclasses.replace(TINY_ANIM, frame_spp=1, frame_denoise="fast")
+    Builder(tiny, root=out).build([s])
+    assert seen == ["fast", "fast"] and spps == [1, 1]
+    seen.clear(), spps.clear()
     still = get_preset("draft").override(width=64, height=36, spp=4)
-    Builder(dataclasses.replace(still, max_frames=0), root=tmp_path / "stills").build([s])
-    assert seen == ["high"]
-    seen.clear()
-    high = dataclasses.replace(TINY_ANIM, frame_denoise="high")
-    again = Builder(high, root=out).build([s])
-    assert [(o.kind, o.status) for o in again.outcomes] == [("frame", "rendered")] * 2 + [("video", "encoded")]
-    assert seen == ["high", "high"]
+    Builder(dataclasses.replace(still, max_frames=0, frame_spp=1, frame_denoise="fast"),
+            root=tmp_path / "stills").build([s])
+    assert seen == ["high"] and spps == [4]
+    for changed in (dict(frame_denoise="high"), dict(frame_spp=4)):
+        seen.clear(), spps.clear()
+        tiny = dataclasses.replace(tiny, **changed)
+        again = Builder(tiny, root=out).build([s])
+        assert [(o.kind, o.status) for o in again.outcomes] == [("frame", "rendered")] * 2 + [("video", "encoded")]
+        assert seen == [tiny.frame_denoise] * 2 and spps == [tiny.frame_spp] * 2
 
 
 def test_preset_refuses_an_unknown_frame_denoise_quality():

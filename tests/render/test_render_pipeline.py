@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import trimesh
@@ -241,8 +243,14 @@ def test_presets(pr):
     assert o.key == "ci+spp=64" and o.spp == 64 and o.name == "ci" and o != ci
     assert ci.override(spp=ci.spp) is ci
     assert o.override(width=100).key == "ci+width=100+spp=64"
-    with pytest.raises(ValueError, match="power of four"):
-        ci.override(spp=32)
+    assert o.frame_spp == 64 and ci.frame_spp == 9  # an spp override sets the frames' samples too
+    assert ci.override(spp=9).spp == 9 and ci.override(spp=25).for_frames().spp == 25
+    assert ci.for_frames().spp == 9 and ci.for_frames().key == ci.key and ci.spp == 16
+    for bad in (32, 8, 0, True):
+        with pytest.raises(ValueError, match="spp must be a square"):
+            ci.override(spp=bad)
+    with pytest.raises(ValueError, match="frame_spp must be a square .* got 12"):
+        dataclasses.replace(ci, frame_spp=12)
     with pytest.raises(ValueError, match="known presets: ci"):
         get_preset("fast")
 
