@@ -120,3 +120,21 @@ def test_sky_reached_by_bsdf_sampling_only_is_unbiased_and_less_noisy(pr):
     np.testing.assert_allclose(blocks(images[0.0].mean(0)), blocks(images[1.0].mean(0)), rtol=0.01, atol=0.005)
     var0, var1 = (images[w].mean(-1).var(0, ddof=1).mean() for w in (0.0, 1.0))
     assert var0 < 0.95 * var1
+
+
+def test_floor_arrays_are_shared_read_only_between_equal_studios():
+    """floor_arrays remembers its result by its arguments (an animation's frames share one studio box):
+    the same arrays for equal arguments, read-only so no caller can change another's floor, and a new
+    floor for a new box."""
+    from pipeline.render.scene import _floor_arrays, floor_arrays, key_light
+
+    c, r = np.array([0.1, 0.2, 0.0]), 1.5
+    key = key_light(CAM, c, r)
+    first, again = floor_arrays(c, r, -1.0, key), floor_arrays(c.copy(), r, -1.0, dict(key))
+    assert all(a is b for a, b in zip(first, again))
+    for a, fresh in zip(first, _floor_arrays(c, r, -1.0, key)):
+        np.testing.assert_array_equal(a, fresh)
+        with pytest.raises(ValueError, match="read-only"):
+            a[0] = 0
+    other = floor_arrays(c, 2.0 * r, -1.0, key_light(CAM, c, 2.0 * r))
+    assert other[0] is not first[0] and other[0].max() > first[0].max()
