@@ -111,7 +111,8 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--width", type=int, help="override the preset's width (pixels)")
     b.add_argument("--height", type=int, help="override the preset's height (pixels)")
     b.add_argument("--spp", type=int,
-                   help="override the preset's samples per pixel, stills and frames (a square: 4, 9, 16, 25, 64, ...)")
+                   help="override the preset's samples per pixel, stills and frames (a count multijitter keeps: "
+                        "4, 8, 9, 16, 25, 36, 64, ...; powers of two give bit-identical pixels)")
     b.add_argument("--force", action="store_true", help="re-render even when the cache is fresh")
     b.add_argument("--frames", metavar="A:B", type=_frame_range,
                    help="animations: only frames A <= k < B (0-based, as in frameNNN.png; A: or :B open)")

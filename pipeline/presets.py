@@ -10,10 +10,19 @@ import math
 from dataclasses import dataclass, field, replace
 
 
-def _square(n: int) -> bool:
-    """1, 4, 9, 16, 25, ...: Mitsuba's multijitter stratifies on a square grid and rounds other
-    counts up to the next square."""
-    return isinstance(n, int) and not isinstance(n, bool) and n > 0 and math.isqrt(n) ** 2 == n
+def _kept(n: int) -> bool:
+    """Whether Mitsuba's multijitter keeps n samples: it stratifies on an a x b grid with
+    a = floor(sqrt(n)) and rounds other counts up (32 -> 35).  Kept: 1, 2, 4, 6, 8, 9, 12, 16, 25, 36, 64, ..."""
+    if not isinstance(n, int) or isinstance(n, bool) or n <= 0:
+        return False
+    a = math.isqrt(n)
+    return a * -(-n // a) == n
+
+
+def is_bit_identical(n: int) -> bool:
+    """Power-of-two counts give bit-identical pixels run to run; others differ in the last bits (at 9
+    spp one pixel in 57,600 differed by 1/255 between two processes).  Stock presets use only these."""
+    return n & (n - 1) == 0
 
 
 MIN_SIDE, MAX_SIDE = 8, 16384  # pixels a side
@@ -23,7 +32,7 @@ DENOISE_QUALITIES = ("high", "balanced", "fast")  # OIDN's filter qualities (pyo
 
 @dataclass(frozen=True)
 class Preset:
-    """name; width x height pixels; spp (a still's beauty pass, a square); aov_spp (albedo/normal/depth
+    """name; width x height pixels; spp (a still's beauty pass; see `_kept`); aov_spp (albedo/normal/depth
     guide pass); max_depth (path length, >= 8 so glass reads); denoise (OIDN on the CPU);
     frame_spp and frame_denoise (an animation frame's beauty samples and OIDN quality; stills
     always use `spp` and "high")."""
@@ -41,11 +50,11 @@ class Preset:
     # Neither changes a pixel of any image, so neither is in the cache keys (`as_dict`).
     max_frames: int | None = None
     stills: bool = True
-    # Animation frames: 9 spp with OIDN "high" is cleaner than 16 spp with "fast" and cheaper (draft,
-    # part3/frame_evolution_motion frame 119: FLIP 0.0182 in 3.3 s against 0.0196 in 4.4 s; the
+    # Animation frames: 8 spp with OIDN "high" is cleaner than 16 spp with "fast" and cheaper (draft,
+    # part3/frame_evolution_motion frame 119: FLIP 0.0191 against 0.0196, render 8/16 of the time; the
     # numbers: README, Animations).  Both are in the frames' cache keys only
     # (executor.ImageMaker.frame_content_key): they change no still.
-    frame_spp: int = 9
+    frame_spp: int = 8
     frame_denoise: str = "high"
 
     def __post_init__(self):
@@ -56,10 +65,11 @@ class Preset:
                                  f"to {MAX_SIDE}, got {n!r}")
         for what in ("spp", "aov_spp", "frame_spp"):
             n = getattr(self, what)
-            if not _square(n) or n > MAX_SPP:
+            if not _kept(n) or n > MAX_SPP:
                 raise ValueError(
-                    f"preset {self.name!r}: {what} must be a square (1, 4, 9, 16, 25, 36, 64, ...: the "
-                    f"multijitter sampler stratifies on a square grid) up to {MAX_SPP}, got {n!r}"
+                    f"preset {self.name!r}: {what} must be a count the multijitter sampler keeps (a x b with "
+                    f"a = floor(sqrt(n)): 1, 2, 4, 8, 9, 16, 25, 36, 64, ...; powers of two give bit-identical "
+                    f"pixels) up to {MAX_SPP}, got {n!r}"
                 )
         if self.max_frames is not None and (not isinstance(self.max_frames, int) or self.max_frames < 0):
             raise ValueError(f"preset {self.name!r}: max_frames must be None or an integer >= 0, "

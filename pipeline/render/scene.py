@@ -17,7 +17,7 @@ bounding sphere (centre c, radius r) so every figure is lit alike at any scale:
   backdrop and only the soft contact and key shadows show (a physically rendered "shadow
   catcher").
 * camera: pinhole `perspective`, fov_axis "x", from `stage.placed_camera(W/H)`; box filter;
-  multijitter sampler (spp a square: it stratifies on a square grid).
+  multijitter sampler (spp a count it keeps: presets.Preset; stock presets use powers of two).
 * environment: a constant sky, reached by BSDF sampling only (ENV_SAMPLING_WEIGHT).
 """
 
@@ -58,9 +58,8 @@ def _aov_spec() -> str:
 
 
 def sampler_dict(spp: int) -> dict:
-    """Stratified `multijitter` (docs/design.md §5: best with OIDN).  Mitsuba's stratified samplers
-    (multijitter, stratified, ldsampler) need a square sample count and round others up
-    (32 -> 35), so presets use powers of four."""
+    """Stratified `multijitter` (docs/design.md §5: best with OIDN).  It stratifies on an a x b grid,
+    a = floor(sqrt(spp)), and rounds other counts up (32 -> 35): presets.Preset refuses those."""
     return {"type": "multijitter", "sample_count": int(spp)}
 
 

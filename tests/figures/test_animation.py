@@ -135,7 +135,7 @@ def test_ci_preset_renders_no_frames_and_anim_ci_no_stills(tmp_path):
 
 def test_frames_render_at_the_presets_frame_spp_and_quality_and_stills_at_their_own(tmp_path, monkeypatch):
     """Animation frames render at `preset.frame_spp` and go through OIDN at `preset.frame_denoise`
-    (9 spp, "high" in the stock presets), stills at `spp` and "high"; both frame settings are in the
+    (8 spp, "high" in the stock presets), stills at `spp` and "high"; both frame settings are in the
     frames' cache keys, so changing one re-renders the frames only."""
     from pipeline.render import image as image_mod
     from pipeline.render import render as render_mod
@@ -154,7 +154,7 @@ def test_frames_render_at_the_presets_frame_spp_and_quality_and_stills_at_their_
     monkeypatch.setattr(render_mod, "denoise", spy)
     monkeypatch.setattr(image_mod, "render_stage", spy_stage)
     stock = [get_preset(name) for name in ("anim_ci", "draft", "final")]
-    assert {(p.spp, p.frame_spp, p.frame_denoise) for p in stock} == {(16, 9, "high")}
+    assert {(p.spp, p.frame_spp, p.frame_denoise) for p in stock} == {(16, 8, "high")}
     s = anim_spec(tmp_path, "dn", lambda step=None, *, t=None: small_stage(x=t or 0.0), frames=2, steps=1)
     out = tmp_path / "figures"
     tiny = dataclasses.replace(TINY_ANIM, frame_spp=1, frame_denoise="fast")

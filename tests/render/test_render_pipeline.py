@@ -243,14 +243,19 @@ def test_presets(pr):
     assert o.key == "ci+spp=64" and o.spp == 64 and o.name == "ci" and o != ci
     assert ci.override(spp=ci.spp) is ci
     assert o.override(width=100).key == "ci+width=100+spp=64"
-    assert o.frame_spp == 64 and ci.frame_spp == 9  # an spp override sets the frames' samples too
-    assert ci.override(spp=9).spp == 9 and ci.override(spp=25).for_frames().spp == 25
-    assert ci.for_frames().spp == 9 and ci.for_frames().key == ci.key and ci.spp == 16
-    for bad in (32, 8, 0, True):
-        with pytest.raises(ValueError, match="spp must be a square"):
+    assert o.frame_spp == 64 and ci.frame_spp == 8  # an spp override sets the frames' samples too
+    assert ci.override(spp=9).spp == 9 and ci.override(spp=36).for_frames().spp == 36
+    assert ci.for_frames().spp == 8 and ci.for_frames().key == ci.key and ci.spp == 16
+    for bad in (32, 5, 0, True):  # multijitter would render 35 and 6 samples
+        with pytest.raises(ValueError, match="spp must be a count the multijitter sampler keeps"):
             ci.override(spp=bad)
-    with pytest.raises(ValueError, match="frame_spp must be a square .* got 12"):
-        dataclasses.replace(ci, frame_spp=12)
+    with pytest.raises(ValueError, match="frame_spp must be a count .* got 10"):
+        dataclasses.replace(ci, frame_spp=10)
+    # Every stock image is bit-identical run to run: only power-of-two sample counts.
+    from pipeline.presets import is_bit_identical
+
+    for p in PRESETS.values():
+        assert all(is_bit_identical(n) for n in (p.spp, p.frame_spp, p.aov_spp)), p.name
     with pytest.raises(ValueError, match="known presets: ci"):
         get_preset("fast")
 

@@ -131,8 +131,8 @@ def test_floor_arrays_are_shared_read_only_between_equal_studios():
     c, r = np.array([0.1, 0.2, 0.0]), 1.5
     key = key_light(CAM, c, r)
     first, again = floor_arrays(c, r, -1.0, key), floor_arrays(c.copy(), r, -1.0, dict(key))
-    assert all(a is b for a, b in zip(first, again))
-    for a, fresh in zip(first, _floor_arrays(c, r, -1.0, key)):
+    assert all(a is b for a, b in zip(first, again, strict=True))
+    for a, fresh in zip(first, _floor_arrays(c, r, -1.0, key), strict=True):
         np.testing.assert_array_equal(a, fresh)
         with pytest.raises(ValueError, match="read-only"):
             a[0] = 0
