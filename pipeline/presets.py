@@ -22,7 +22,7 @@ def _kept(n: int) -> bool:
 def is_bit_identical(n: int) -> bool:
     """Power-of-two counts give bit-identical pixels run to run; others differ in the last bits (at 9
     spp one pixel in 57,600 differed by 1/255 between two processes).  Stock presets use only these."""
-    return n & (n - 1) == 0
+    return n > 0 and n & (n - 1) == 0
 
 
 MIN_SIDE, MAX_SIDE = 8, 16384  # pixels a side
