@@ -36,6 +36,6 @@ from pipeline.stage import Camera, Label, Stage, steady_studio_bounds
 __all__ = [
     "Camera", "Label", "Shape", "Stage", "angle_arc", "arc_midpoint", "arc_points", "arrow", "complex2d",
     "curve_tube", "disc", "figure", "frame_tube", "frames", "great_circle", "grid_surface", "growing_segment",
-    "marker", "palette", "plate", "quaternion", "ribbon", "shell", "sphere", "sphere_curve", "steady_arc",
-    "steady_studio_bounds", "motion_frame", "triad",
+    "marker", "motion_frame", "palette", "plate", "quaternion", "ribbon", "shell", "sphere", "sphere_curve",
+    "steady_arc", "steady_studio_bounds", "triad",
 ]
