@@ -58,16 +58,6 @@ def render(who: str, fig: str, step: int, W: int, H: int, spp: int, npz: Path, o
     return run(cmd)
 
 
-def mean_flip(ref: np.ndarray, test: np.ndarray) -> float:
-    import flip_evaluator as flip
-
-    from pipeline.palette import linear_to_srgb
-
-    r = np.asarray(linear_to_srgb(np.clip(ref, 0, 1)), np.float32)
-    t = np.asarray(linear_to_srgb(np.clip(test, 0, 1)), np.float32)
-    return float(flip.evaluate(r, t, "LDR")[1])
-
-
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--figure", action="append",
@@ -78,6 +68,8 @@ def main(argv=None) -> int:
     p.add_argument("--repeats", type=int, default=2, help="runs per renderer and spp, interleaved (default 2)")
     p.add_argument("--threads", type=int, default=os.cpu_count() or 2, help="Cycles threads (Dr.Jit uses all cores)")
     p.add_argument("--fresh", action="store_true", help="re-render the cached references")
+    p.add_argument("--refs-only", action="store_true",
+                   help="only make the missing references (the long part: run it ahead, untimed) and stop")
     args = p.parse_args(argv)
     if not PEER_PY.is_file():
         p.error(f"{PEER_PY} is missing: run `make bench-peer` (it builds .venv-peer with bpy from "
@@ -93,6 +85,7 @@ def main(argv=None) -> int:
     except ValueError:
         p.error(f"--spp must be comma-separated integers, got {args.spp!r}")
 
+    from pipeline.compare import flip_linear
     from pipeline.config import paths
 
     cache = paths().figures / ".bench-cache" / "peer"
@@ -113,6 +106,8 @@ def main(argv=None) -> int:
                     wall, _ = render(who, fig, step, W, H, args.ref_spp, npz, ref, args.threads)
                     print(f"{item} {W}x{H}: {who} reference in {wall:.0f} s", flush=True)
                 refs[who] = np.load(ref)
+            if args.refs_only:
+                continue
             print(f"\n{item} at {W}x{H}")
             print(f"{'spp':>5s} | {'project wall s':>15s} {'FLIP':>7s} | {'Cycles wall s':>14s} {'FLIP':>7s}")
             rows = {}
@@ -123,7 +118,7 @@ def main(argv=None) -> int:
                         out = cache / f"{tag}-{who}-{spp}.npy"
                         wall, _ = render(who, fig, step, W, H, spp, npz, out, args.threads)
                         walls[who].append(wall)
-                flips = {who: mean_flip(refs[who], np.load(cache / f"{tag}-{who}-{spp}.npy")) for who in walls}
+                flips = {who: flip_linear(refs[who], np.load(cache / f"{tag}-{who}-{spp}.npy")) for who in walls}
                 rows[spp] = {who: (min(walls[who]), max(walls[who]), flips[who]) for who in walls}
                 pr, cy = rows[spp]["project"], rows[spp]["cycles"]
                 print(f"{spp:5d} | {pr[0]:6.1f}–{pr[1]:<6.1f}  {pr[2]:7.4f} | {cy[0]:6.1f}–{cy[1]:<6.1f} {cy[2]:7.4f}",
@@ -133,6 +128,8 @@ def main(argv=None) -> int:
                 ok = [(spp, r[who]) for spp, r in sorted(rows.items()) if r[who][2] <= CLEAN]
                 clean[who] = (ok[0][0], ok[0][1][0]) if ok else None
             summary.append((item, W, H, clean))
+    if args.refs_only:
+        return 0
     print("\ntime to clean (fewest spp with FLIP <= 0.02; its fastest whole-process wall time)")
     print(f"{'figure':32s} {'size':>8s} | {'project':>14s} | {'Cycles':>14s} | {'ratio':>6s}")
     for item, W, H, clean in summary:

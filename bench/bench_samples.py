@@ -33,16 +33,6 @@ DEFAULT_FIGURES = ("part3/frenet_vs_parallel#1", "part2/rotation_line#1")
 SAMPLERS = ("multijitter", "independent", "stratified", "ldsampler")
 
 
-def mean_flip(ref: np.ndarray, test: np.ndarray) -> float:
-    import flip_evaluator as flip
-
-    from pipeline.palette import linear_to_srgb
-
-    r = np.asarray(linear_to_srgb(np.clip(ref[..., :3], 0, 1)), np.float32)
-    t = np.asarray(linear_to_srgb(np.clip(test[..., :3], 0, 1)), np.float32)
-    return float(flip.evaluate(r, t, "LDR")[1])
-
-
 def render(stage, preset, *, sampler="multijitter", clean_aux=False, seed=1):
     """render_stage with the beauty pass's sampler and OIDN's clean_aux swapped for this call only."""
     from pipeline.render import render as render_mod
@@ -83,6 +73,7 @@ def main(argv=None) -> int:
     except ValueError:
         p.error(f"--size must be WxH, e.g. 480x270, got {args.size!r}")
 
+    from pipeline.compare import flip_linear
     from pipeline.config import paths
     from pipeline.figures import discover
     from pipeline.presets import get_preset
@@ -112,7 +103,7 @@ def main(argv=None) -> int:
                  ("no denoise", {}, base.override(spp=args.spp, denoise=False))]
         for name, kw, preset in rows:
             img, secs = render(stage, preset, **kw)
-            print(f"{item:34s} {name:24s} {mean_flip(ref, img):7.4f} {secs:9.2f}", flush=True)
+            print(f"{item:34s} {name:24s} {flip_linear(ref, img):7.4f} {secs:9.2f}", flush=True)
     return 0
 
 

@@ -104,6 +104,21 @@ def metrics(ref: np.ndarray, new: np.ndarray, pixel_tol: int) -> tuple[dict, np.
     return m, flip_map
 
 
+def flip_linear(ref: np.ndarray, test: np.ndarray) -> float:
+    """Mean FLIP (LDR) of two linear-RGB renders, (H, W, 3+) float, after clipping to [0, 1] and the sRGB
+    curve: how far `test` is from `ref` as a slide shows it (the benches' "clean" is <= 0.02)."""
+    import flip_evaluator
+
+    from pipeline.palette import linear_to_srgb
+
+    if ref.shape[:2] != test.shape[:2]:
+        raise ValueError(f"image sizes differ: reference {ref.shape[1]}x{ref.shape[0]}, "
+                         f"test {test.shape[1]}x{test.shape[0]}")
+    r = np.asarray(linear_to_srgb(np.clip(ref[..., :3], 0, 1)), np.float32)
+    t = np.asarray(linear_to_srgb(np.clip(test[..., :3], 0, 1)), np.float32)
+    return float(flip_evaluator.evaluate(r, t, "LDR")[1])
+
+
 def compare_images(ref: np.ndarray, new: np.ndarray, rule: Rule = RULE) -> Comparison:
     """Compare two sRGB uint8 images under `rule`."""
     m, flip_map = metrics(ref, new, rule.pixel_tol)

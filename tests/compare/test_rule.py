@@ -147,3 +147,25 @@ def test_rule_for_picks_the_tier_and_warns():
     rule, warning = rule_for("scalar_rgb", "llvm_ad_rgb")
     assert rule == RULE and "scalar_rgb" in warning and "llvm_ad_rgb" in warning
     assert rule_for("llvm_ad_rgb", None)[0] == RULE
+
+
+def test_flip_linear_is_the_rule_metric_on_srgb_and_refuses_other_sizes():
+    """flip_linear scores linear renders as the slide shows them: the sRGB curve, then FLIP (LDR)."""
+    from pipeline.compare import flip_linear
+    from pipeline.compare.rule import metrics
+    from pipeline.palette import linear_to_srgb
+
+    rng = np.random.default_rng(3)
+    ref = rng.uniform(0.2, 0.8, (60, 90, 3)).astype(np.float32)
+    noisy = np.clip(ref + rng.normal(0, 0.05, ref.shape), 0, None).astype(np.float32)
+    assert flip_linear(ref, ref) == 0.0
+    f = flip_linear(ref, noisy)
+    assert 0.01 < f < 0.5
+    assert flip_linear(ref, np.clip(ref + rng.normal(0, 0.01, ref.shape), 0, None)) < f  # less noise, less error
+    to8 = lambda x: np.round(np.asarray(linear_to_srgb(np.clip(x, 0, 1))) * 255).astype(np.uint8)  # noqa: E731
+    m, _ = metrics(to8(ref), to8(noisy), pixel_tol=24)
+    assert abs(m["flip_mean"] - f) < 0.003  # the same metric, up to 8-bit rounding
+    over = ref * 3  # values above 1 clip to white, as on a slide
+    assert flip_linear(np.ones_like(ref), over) == pytest.approx(flip_linear(np.ones_like(ref), np.clip(over, 0, 1)))
+    with pytest.raises(ValueError, match="image sizes differ: reference 90x60, test 45x60"):
+        flip_linear(ref, ref[:, :45])
