@@ -10,7 +10,7 @@ SCHEDULER ?=
 # --workers N: a local Dask cluster of N processes; --scheduler ADDR: a running one (README, 'Distributed builds')
 CLUSTER := $(if $(WORKERS),--workers $(WORKERS)) $(if $(SCHEDULER),--scheduler $(SCHEDULER))
 
-.PHONY: help setup figures deck deck-pdf test unit diff update-refs bench bench-peer lint clean
+.PHONY: help setup figures deck deck-pdf test unit diff update-refs bench bench-peer bench-clean lint clean
 
 help:
 	@echo "make figures [FIG=part1/euler_axis] [QUALITY=ci|draft|final]   render what is stale"
@@ -21,6 +21,7 @@ help:
 	@echo "make diff | make update-refs [FIG=...]                         image regression / accept references"
 	@echo "make bench                                                     benchmarks (algebra, render, build, deck, animation, dask)"
 	@echo "make bench-peer [ARGS=...]                                     time to a clean slide vs Blender Cycles (own venv)"
+	@echo "make bench-clean [ARGS='--quality draft']                      every still's FLIP at its preset (clean <= 0.02)"
 	@echo "make lint | make clean | make setup"
 
 setup: $(STAMP)
@@ -76,6 +77,11 @@ $(PEER_STAMP): bench/peer/requirements.txt
 
 bench-peer: $(STAMP) $(PEER_STAMP)
 	@$(PYTHON) bench/bench_peer.py $(ARGS)
+
+# Every still at a preset against its converged reference (long: references are cached; ARGS e.g.
+# "--quality draft --figure 'part2/*'" or "--jobs-of 1/4").
+bench-clean: $(STAMP)
+	@$(PYTHON) bench/bench_clean.py $(ARGS)
 
 lint: $(STAMP)
 	@$(PYTHON) -m ruff check .
