@@ -181,7 +181,8 @@ def main(argv: list[str] | None = None) -> int:
             steps = f"{s.steps} steps" if s.steps > 1 else "1 step"
             if s.frames:
                 steps += f", {s.frames} frames"
-            print(f"{s.id:34s} {steps:9s} {s.title}")
+            budget = "".join(f"  [{name}: {spp} spp]" for name, spp in s.samples)
+            print(f"{s.id:34s} {steps:9s} {s.title}{budget}")
         _report_import_errors(registry.import_errors)
         return 1 if registry.import_errors else 0
     if args.command == "build":

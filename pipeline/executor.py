@@ -190,7 +190,10 @@ class ImageMaker:
 
     def content_key(self, spec: FigureSpec, stage) -> str:
         render_code = code_digest(RENDER_SOURCES)
-        return combine("content", stage_digest(stage), spec.title, spec.source_digest(), render_code, *self._common)
+        own = spec.still_preset(self.preset)  # the figure's sample budget, when it has one here
+        budget = () if own is self.preset else (f"spp={own.spp}",)
+        return combine("content", stage_digest(stage), spec.title, spec.source_digest(), render_code, *self._common,
+                       *budget)
 
     def frame_content_key(self, spec: FigureSpec, stage, seed: int) -> str:
         """A frame's content key: the scene, title, seed, render code, preset (and its frame_spp and
@@ -257,7 +260,8 @@ class ImageMaker:
     def _render(self, spec: FigureSpec, step: int, stage) -> dict:
         from pipeline.render import render_image, write_exr, write_png
 
-        rgb, result, timings = render_image(stage, self.preset, seed_of(spec.id, step), spec.image_title(step))
+        rgb, result, timings = render_image(stage, spec.still_preset(self.preset), seed_of(spec.id, step),
+                                            spec.image_title(step))
         paths = image_paths(self.preset.key, spec.id, step, self.root)
         paths["png"].parent.mkdir(parents=True, exist_ok=True)
         tw = time.perf_counter()
@@ -313,9 +317,12 @@ class Builder(ImageMaker):
         remove_stale_temp_files(folder)
 
     def source_key(self, spec: FigureSpec) -> str:
-        """Every project module the figure imports, the render code, its title and step count, the preset."""
+        """Every project module the figure imports, the render code, its title, step count and sample budget,
+        the preset."""
         modules = files_digest(module_files(spec.module, spec.source_file))
-        return combine("source", modules, code_digest(RENDER_SOURCES), spec.title, spec.steps, *self._common)
+        budget = (repr(spec.samples),) if spec.samples else ()  # (already in its source; said outright)
+        return combine("source", modules, code_digest(RENDER_SOURCES), spec.title, spec.steps, *self._common,
+                       *budget)
 
     def frames_of(self, spec: FigureSpec) -> list[int]:
         """The frames of `spec` this build renders: the preset's share (`Preset.max_frames`), within `frame_range`."""

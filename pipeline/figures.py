@@ -46,6 +46,18 @@ class FigureSpec:
     line: int = 0  # where @figure stands in source_file (0: unknown)
     frames: int = 0  # frames of the animation (0: a still figure)
     fps: int = 30
+    samples: tuple = ()  # ((preset name, spp), ...): the stills' beauty samples where the preset's are not enough
+
+    def still_preset(self, preset):
+        """The preset this figure's stills render at: `preset` with `spp` from `samples` for its name
+        (same key and folder: the budget is part of the figure's source, so of its cache key).  An
+        `--spp` override wins.  Animation frames keep the preset's `frame_spp`."""
+        from dataclasses import replace
+
+        spp = dict(self.samples).get(preset.name)
+        if spp is None or spp == preset.spp or any(k == "spp" for k, _ in preset.overrides):
+            return preset
+        return replace(preset, spp=spp)
 
     @property
     def animated(self) -> bool:
@@ -201,7 +213,26 @@ def motion_frame(stage_at, stills, step: int | None = None, t: float | None = No
     return replace(stage, studio_bounds=_STEADY_BOXES[stage_at])
 
 
-def figure(id: str, title: str, steps: int = 1, frames: int = 0, fps: int = 30):
+def _samples(fig_id: str, samples: dict | None) -> tuple:
+    """@figure's `samples`, checked: known preset names, counts a preset accepts; as sorted pairs."""
+    from pipeline.presets import PRESETS, get_preset
+
+    if samples is None:
+        return ()
+    if not isinstance(samples, dict):
+        raise TypeError(f"figure {fig_id!r}: samples must be a dict {{preset name: spp}}, got {type(samples).__name__}")
+    for name, spp in samples.items():
+        if name not in PRESETS:
+            raise ValueError(f"figure {fig_id!r}: samples names an unknown preset {name!r}; "
+                             f"known: {', '.join(PRESETS)}")
+        try:
+            get_preset(name).override(spp=spp)
+        except ValueError as e:
+            raise ValueError(f"figure {fig_id!r}: samples[{name!r}]: {e}") from None
+    return tuple(sorted(samples.items()))
+
+
+def figure(id: str, title: str, steps: int = 1, frames: int = 0, fps: int = 30, samples: dict | None = None):
     """Register a scene function as a figure.
 
     id:     "partN/name" (lower case, digits, underscores).
@@ -213,6 +244,9 @@ def figure(id: str, title: str, steps: int = 1, frames: int = 0, fps: int = 30):
             Every frame must have the same scene structure (shapes, materials, vertex
             counts) and the same camera, so Dr.Jit compiles once (docs/design.md §5).
     fps:    frames per second of the animation's video.
+    samples: {preset name: spp} for the stills of a figure that the preset's spp leaves noisier than
+            the deck's bar (mean FLIP <= 0.02 against the converged image, bench/bench_clean.py),
+            e.g. {"draft": 64}; a count the multijitter sampler keeps.  Frames are not affected.
     """
     if not _ID.match(id):
         raise ValueError(f"figure id {id!r} must look like 'part1/name' (lower case, digits, underscores)")
@@ -224,6 +258,7 @@ def figure(id: str, title: str, steps: int = 1, frames: int = 0, fps: int = 30):
         raise ValueError(f"figure {id!r}: frames must be 0 (a still) or an integer >= 2, got {frames!r}")
     if not isinstance(fps, int) or isinstance(fps, bool) or not 1 <= fps <= 120:
         raise ValueError(f"figure {id!r}: fps must be an integer from 1 to 120, got {fps!r}")
+    budget = _samples(id, samples)
 
     def register(func):
         params = inspect.signature(func).parameters
@@ -237,7 +272,7 @@ def figure(id: str, title: str, steps: int = 1, frames: int = 0, fps: int = 30):
         except (OSError, TypeError):
             line = 0
         REGISTRY.add(FigureSpec(id, title, steps, func, func.__module__, inspect.getsourcefile(func) or "", line,
-                                frames, fps))
+                                frames, fps, budget))
         return func
 
     return register
@@ -285,7 +320,8 @@ def discover(root: Path | None = None, lazy: bool = False) -> Registry:
                     if f["id"] not in REGISTRY.figures:
                         REGISTRY.figures[f["id"]] = FigureSpec(f["id"], f["title"], f["steps"], None, f["module"],
                                                                f["source_file"], f.get("line", 0),
-                                                               f.get("frames", 0), f.get("fps", 30))
+                                                               f.get("frames", 0), f.get("fps", 30),
+                                                               tuple(map(tuple, f.get("samples", ()))))
                 return REGISTRY
         except (OSError, ValueError, KeyError):
             pass  # a damaged index only costs the imports
@@ -302,7 +338,7 @@ def discover(root: Path | None = None, lazy: bool = False) -> Registry:
             REGISTRY.import_errors[name] = traceback.format_exc()
     if not REGISTRY.import_errors:
         figures = [{"id": s.id, "title": s.title, "steps": s.steps, "module": s.module, "source_file": s.source_file,
-                    "line": s.line, "frames": s.frames, "fps": s.fps}
+                    "line": s.line, "frames": s.frames, "fps": s.fps, "samples": s.samples}
                    for s in REGISTRY.figures.values() if s.module.startswith("scenes.")]
         try:
             atomic_write_text(index, json.dumps({"key": _index_key(root), "check": _index_check(figures),

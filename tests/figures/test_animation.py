@@ -173,6 +173,32 @@ def test_frames_render_at_the_presets_frame_spp_and_quality_and_stills_at_their_
         assert seen == [tiny.frame_denoise] * 2 and spps == [tiny.frame_spp] * 2
 
 
+
+def test_a_figures_sample_budget_renders_its_stills_not_its_frames(tmp_path, monkeypatch):
+    """A figure with samples={preset: n} renders its stills at n spp at that preset and its frames at the
+    preset's frame_spp; the budget is in the stills' keys."""
+    from pipeline.render import image as image_mod
+
+    spps, real_stage = [], image_mod.render_stage
+
+    def spy_stage(stage, preset, **kw):
+        spps.append(preset.spp)
+        return real_stage(stage, preset, **kw)
+
+    monkeypatch.setattr(image_mod, "render_stage", spy_stage)
+    tiny = dataclasses.replace(get_preset("anim_ci").override(width=64, height=36), stills=True, spp=2, frame_spp=1)
+    s = dataclasses.replace(anim_spec(tmp_path, "budget", lambda step=None, *, t=None: small_stage(x=t or 0.0),
+                                      frames=2, steps=1), samples=((tiny.name, 4),))
+    Builder(tiny, root=tmp_path / "out").build([s])
+    assert sorted(spps) == [1, 1, 4]  # two frames at frame_spp, the still at the figure's 4, not the preset's 2
+    spps.clear()
+    Builder(tiny, root=tmp_path / "out").build([dataclasses.replace(s, samples=())])
+    assert spps == [2]  # without the budget the still's key changes and it renders at the preset's 2
+    spps.clear()
+    Builder(tiny.override(spp=8), root=tmp_path / "out").build([s])
+    assert spps == [8, 8, 8]  # an --spp override sets everything
+
+
 def test_preset_refuses_an_unknown_frame_denoise_quality():
     with pytest.raises(ValueError, match="frame_denoise must be one of high, balanced, fast, got 'best'"):
         dataclasses.replace(get_preset("draft"), frame_denoise="best")
