@@ -91,6 +91,9 @@ def _stage(step):
 _steady = with_steady_camera(_stage, 2, CAMERA)
 
 
-@figure("part1/sign_continuity", title="Choose the sign of q by continuity", steps=2)
+# Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0257 at ci, above the bar of 0.02
+# (bench/bench_clean.py; README, Time to a clean slide).
+@figure("part1/sign_continuity", title="Choose the sign of q by continuity", steps=2,
+        samples={"draft": 36})
 def sign_continuity(step):
     return _steady(step)

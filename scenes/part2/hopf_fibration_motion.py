@@ -119,8 +119,11 @@ def appeared(t: float) -> np.ndarray:
     return fibre_bases()[1] <= LENGTH * float(t) + 1e-12
 
 
+# Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0326 at ci, above the bar of 0.02
+# (bench/bench_clean.py; README, Time to a clean slide).
 @figure("part2/hopf_fibration_motion", title="Hopf fibres appear as p sweeps circles of latitude",
-        steps=len(STILLS), frames=FRAMES, fps=30)
+        steps=len(STILLS), frames=FRAMES, fps=30,
+        samples={"draft": 64, "final": 36})
 def hopf_fibration_motion(step=None, *, t=None):
     return motion_frame(_stage, STILLS, step, t)
 

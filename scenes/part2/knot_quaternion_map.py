@@ -69,7 +69,10 @@ def _camera():
 CAMERA = _camera()
 
 
-@figure("part2/knot_quaternion_map", title="A torus knot's frames as a curve on S³: three framings", steps=3)
+# Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0314 at ci, above the bar of 0.02
+# (bench/bench_clean.py; README, Time to a clean slide).
+@figure("part2/knot_quaternion_map", title="A torus knot's frames as a curve on S³: three framings", steps=3,
+        samples={"draft": 64, "final": 36})
 def knot_quaternion_map(step):
     name = FRAMINGS[step]
     fr = framing(name)

@@ -157,7 +157,10 @@ def _speed_step():
                  caption="speed: even beads move steadily; lerp's bunch at the keys, slerp's jump there")
 
 
-@figure("part2/splines", title="Splines on S³: one set of keys, five interpolations", steps=2)
+# Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0270 at ci, above the bar of 0.02
+# (bench/bench_clean.py; README, Time to a clean slide).
+@figure("part2/splines", title="Splines on S³: one set of keys, five interpolations", steps=2,
+        samples={"draft": 36})
 def spline_figure(step):
     return _ball_step() if step == 0 else _speed_step()
 

@@ -98,7 +98,10 @@ def camera() -> Camera:
     return Camera.looking_at(**view, frame=np.concatenate(whole))
 
 
-@figure("part3/gauss_map_rings", title="The quaternion Gauss map and its sliding rings", steps=STEPS)
+# Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0257 at ci, above the bar of 0.02
+# (bench/bench_clean.py; README, Time to a clean slide).
+@figure("part3/gauss_map_rings", title="The quaternion Gauss map and its sliding rings", steps=STEPS,
+        samples={"draft": 36})
 def gauss_map_rings(step):
     objects, labels = scene(step)
     return Stage(objects=objects, labels=labels, camera=camera(),

@@ -169,7 +169,10 @@ def camera() -> Camera:
     return Camera.looking_at(**VIEW, frame=np.vstack([p, ends, ball]))
 
 
-@figure("part3/ring_tube", title="The sliding-ring tube: one point on every ring, the shortest wins", steps=STEPS)
+# Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0306 at ci, above the bar of 0.02
+# (bench/bench_clean.py; README, Time to a clean slide).
+@figure("part3/ring_tube", title="The sliding-ring tube: one point on every ring, the shortest wins", steps=STEPS,
+        samples={"draft": 64, "final": 36})
 def ring_tube(step):
     objects, labels, caption = scene(step)
     return Stage(objects=objects, labels=labels, camera=camera(), caption=caption)

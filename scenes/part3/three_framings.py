@@ -61,7 +61,10 @@ def jump():
     return a, (b if b @ ai >= 0 else -b), ai
 
 
-@figure("part3/three_framings", title="One curve, three framings, three quaternion curves")
+# Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0276 at ci, above the bar of 0.02
+# (bench/bench_clean.py; README, Time to a clean slide).
+@figure("part3/three_framings", title="One curve, three framings, three quaternion curves",
+        samples={"draft": 36})
 def three_framings():
     f, flip = framings()
     pts = CURVE(T_SAMPLES)

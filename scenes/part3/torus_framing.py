@@ -57,7 +57,10 @@ def v_circle(u):
     return np.concatenate([half, -half])
 
 
-@figure("part3/torus_framing", title="Framing the torus: coordinate frames and their quaternion map in S³")
+# Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0326 at ci, above the bar of 0.02
+# (bench/bench_clean.py; README, Time to a clean slide).
+@figure("part3/torus_framing", title="Framing the torus: coordinate frames and their quaternion map in S³",
+        samples={"draft": 64, "final": 36})
 def torus_framing():
     pts = TORUS_AT + SURFACE.points
     objects = [grid_surface(pts[:-1, :-1], material=TORUS_LOOK, wrap_u=True, wrap_v=True)]

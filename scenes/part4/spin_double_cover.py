@@ -179,7 +179,10 @@ def camera():
     return Camera.looking_at(target=(0.0, 0.0, 0.0), azimuth=VIEW_AZIMUTH, elevation=VIEW_ELEVATION, frame=pts)
 
 
-@figure("part4/spin_double_cover", title="The double cover: R and −R are the same rotation", steps=3)
+# Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0276 at ci, above the bar of 0.02
+# (bench/bench_clean.py; README, Time to a clean slide).
+@figure("part4/spin_double_cover", title="The double cover: R and −R are the same rotation", steps=3,
+        samples={"draft": 36})
 def spin_double_cover(step):
     objects, labels, caption = _scene(step)
     return Stage(objects=objects, labels=labels, camera=camera(), caption=caption)

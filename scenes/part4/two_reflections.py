@@ -122,8 +122,11 @@ def camera():
     return Camera.looking_at(target=(0, 0, 0), azimuth=VIEW_AZIMUTH, elevation=VIEW_ELEVATION, frame=whole)
 
 
+# Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0291 at ci, above the bar of 0.02
+# (bench/bench_clean.py; README, Time to a clean slide).
 @figure("part4/two_reflections", title="Two reflections make a rotation by twice the mirrors' angle",
-        steps=STEPS)
+        steps=STEPS,
+        samples={"draft": 64, "final": 36})
 def two_reflections(step):
     alpha = ALPHAS[step]
     objects, labels = scene(alpha, SHOWN[step])
