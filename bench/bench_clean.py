@@ -89,7 +89,7 @@ def main(argv=None) -> int:
     from pipeline.figures import discover
     from pipeline.presets import get_preset
     from pipeline.render import render_stage
-    from pipeline.render.scene import has_masks
+    from pipeline.render.scene import path_integrator
 
     presets = []
     for q in args.quality or ["ci"]:
@@ -142,7 +142,7 @@ def main(argv=None) -> int:
             res = render_stage(stage, spec.still_preset(preset), seed=seed)
             ref, ref_s = reference(stage, preset, seed, args.ref_spp, cache)
             f = flip_linear(ref, res.color)
-            kind = "seethrough" if has_masks(stage) else "path"
+            kind = path_integrator(preset, stage)["type"]
             spp = res.preset.spp
             rows.append((f"{fid}#{k + 1}", kind, spp, f, res.timings["total"]))
             mark = "  NOT CLEAN" if f > CLEAN else ""
