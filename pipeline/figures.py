@@ -49,9 +49,9 @@ class FigureSpec:
     samples: tuple = ()  # ((preset name, spp), ...): the stills' beauty samples where the preset's are not enough
 
     def still_preset(self, preset):
-        """The preset this figure's stills render at: `preset` with `spp` from `samples` for its name
-        (same key and folder: the budget is part of the figure's source, so of its cache key).  An
-        `--spp` override wins.  Animation frames keep the preset's `frame_spp`."""
+        """The preset this figure's stills render at: `preset` with `spp` from `samples` for its name (same
+        key and folder; the executor adds the budget to the stills' source and content keys).  An `--spp`
+        override wins.  Animation frames keep the preset's `frame_spp`."""
         from dataclasses import replace
 
         spp = dict(self.samples).get(preset.name)
