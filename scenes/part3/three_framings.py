@@ -3,11 +3,16 @@ transport; the Frenet flip is a jump q -> q i in S³.
 
 Left: the space curve x(t) = (1.6 t + 0.3 t², 0.5 t⁵, 0.9 t³), t in [-1, 1], which has an inflection
 at t = 0 (x'' ∥ x' there: κ = 0, and x' × x'' changes sign), drawn three times one above the other, each tube with a
-light stripe and slate arrows along its N: Frenet (blue, top), geodesic reference q = normalize(1 + ẑ·T, ẑ × T)
-times the fixed turn taking x̂ to ẑ (orange, middle) and parallel transport from the Frenet
-frame at t = -1 (green, bottom).  Right: their quaternion curves in the ball of vector parts.
-The Frenet curve breaks at the inflection: its two sides differ by q -> q i (a half turn about
-T, N and B reversed), drawn as the magenta quarter great circle between them.
+light stripe and slate arrows along its N: Frenet (brown, top), geodesic reference q = normalize(1 + ẑ·T, ẑ × T)
+times the fixed turn taking x̂ to ẑ (pink, middle) and parallel transport from the Frenet
+frame at t = -1 (teal, bottom).  Right: their quaternion curves in the ball of vector parts,
+drawn as c q(t) with one fixed unit quaternion c = TURN (Part I's "choose the identity": R(c q) =
+R(c) R(q), the same frames seen after one fixed turn of space), picked so that all three curves lie
+inside the ball (|q⃗| <= 0.93) and the Frenet jump is seen side on.  From the world's identity
+(c = 1) the parallel-transport curve runs along the ball's boundary (q0 about 0.1) and the three crowd
+at its left edge.  The Frenet curve breaks at the inflection: its two sides differ by q -> q i (a half
+turn about T, N and B reversed; the left factor c keeps it a right factor i), drawn as the magenta
+quarter great circle between them.
 """
 
 import functools
@@ -29,6 +34,7 @@ RADIUS = 0.06
 NAMES = ("frenet", "geodesic", "parallel")
 TITLES = ("Frenet", "geodesic reference", "parallel transport")
 ARROWS_AT = (10, 45, 80, 119, 154, 189)  # N arrows, three either side of the inflection
+TURN = quat.normalize(np.array([0.85, 0.28, 0.12, 0.43]))  # the picture's identity frame (docstring)
 
 
 def _x(t, k):
@@ -51,6 +57,11 @@ def framings():
     q = pt.q if pt.q[0] @ fr.q[0] > 0 else -pt.q
     flip = SAMPLES // 2 - 1
     return {"frenet": fr, "geodesic": geo, "parallel": frames.Framing(q, pt.frames)}, flip
+
+
+def turned(q):
+    """The quaternion curves as drawn: c q for unit quaternions q (n, 4), c = TURN; (n, 4)."""
+    return quat.multiply(TURN, q)
 
 
 def jump():
@@ -80,13 +91,13 @@ def three_framings():
             objects.append(arrow(at + pts[i] + RADIUS * n, at + pts[i] + (RADIUS + 0.32) * n, radius=0.016,
                                  material="curve", name=f"{name} N"))
         labels.append(Label(TITLES[k], at=at + (0.0, 0.0, 0.55), colour=name, size=0.8))
-        q = f[name].q
+        q = turned(f[name].q)
         # every quaternion curve halts and turns back at the inflection (kappa = 0: the frame's rate
         # vanishes there and changes sign), so each is drawn as two tubes, split there
         for a, b in ((0, flip + 1), (flip + 1, SAMPLES)):
             objects.append(ball_curve(q[a:b], BALL_AT, BALL, radius=0.036, material=name, hemispheres=False))
     a, b, _ = jump()
-    arc = quat.slerp(a, b, np.linspace(0.0, 1.0, 40))
+    arc = quat.slerp(turned(a), turned(b), np.linspace(0.0, 1.0, 40))
     objects.append(ball_curve(arc, BALL_AT, BALL, radius=0.018, material="angle", hemispheres=False))
     mid = ball_points(arc[20:21], BALL_AT, BALL)[0]
     labels.append(Label(r"flip: $q \to q\,i$", at=mid, colour="angle", size=0.8, offset=(0.0, 1.0)))

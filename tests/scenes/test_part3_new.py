@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from pipeline.algebra import quaternion as quat
 from pipeline.algebra import surface_optimization as so
 from pipeline.figures import discover
 from scenes.part3 import surface_optimization as fig_so
@@ -123,6 +124,31 @@ def test_three_framings_are_the_framings_they_claim():
         assert np.min(np.sum(f[name].q[1:] * f[name].q[:-1], axis=1)) > 0.99
     dots = np.sum(f["frenet"].q[1:] * f["frenet"].q[:-1], axis=1)
     assert np.argmin(np.abs(dots)) == flip and abs(dots[flip]) < 0.05 and np.delete(np.abs(dots), flip).min() > 0.99
+
+
+def test_three_framings_ball_curves_are_the_framings_after_one_fixed_turn():
+    f, flip = fig_tf.framings()
+    c = fig_tf.TURN
+    assert np.isclose(np.linalg.norm(c), 1.0, atol=1e-15)
+    Rc = Rotation.from_quat(c[[1, 2, 3, 0]]).as_matrix()
+    stage = REG.figures["part3/three_framings"].stage(0)
+    for name in fig_tf.NAMES:
+        drawn = fig_tf.turned(f[name].q)
+        # oracle: R(c q) = R(c) R(q), by scipy
+        R = Rotation.from_quat(f[name].q[:, [1, 2, 3, 0]]).as_matrix()
+        assert np.allclose(Rotation.from_quat(drawn[:, [1, 2, 3, 0]]).as_matrix(), Rc @ R, atol=1e-9), name
+        # inside the ball, not along its boundary (the docstring's |q⃗| <= 0.93)
+        assert np.linalg.norm(drawn[:, 1:], axis=1).max() <= 0.93, name
+        # the drawn tubes run through those points (a tube's vertices lie within its radius of its axis)
+        pts = fig_tf.BALL_AT + fig_tf.BALL * drawn[:, 1:]
+        tubes = [s for s in stage.objects if s.material == name and s.name == "curve_tube"]
+        v = np.concatenate([np.asarray(s.mesh.vertices) for s in tubes])
+        d = np.linalg.norm(v[:, None, :] - pts[None, :, :], axis=2).min(axis=1)
+        assert len(tubes) == 2 and d.max() < 0.036 * 1.5, name
+    # the flip stays a right factor i: c (a i) = (c a) i
+    a, b, ai = fig_tf.jump()
+    i = np.array([0.0, 1.0, 0.0, 0.0])
+    assert np.allclose(quat.multiply(fig_tf.turned(a), i), fig_tf.turned(ai), atol=1e-12)
 
 
 def test_the_frenet_flip_drawn_is_right_multiplication_by_i():
