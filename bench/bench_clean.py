@@ -14,8 +14,9 @@ a 256 spp reference scored a 16 spp tube image the same as the 1024 spp one (0.0
 by mean FLIP (LDR, after the sRGB curve, `pipeline.compare.flip_linear`); clean is FLIP <= 0.02.
 
 Printed per step: FLIP, the spp used, the integrator (`path` or `seethrough` for see-through shells)
-and the render seconds; then per preset the worst step and how many are above 0.02.  FLIP is a
-property of the pixels and does not depend on the machine's load; the seconds do.
+and the render seconds; then per preset the worst step and how many are above 0.02, and each figure's
+noisiest step among those checked.  FLIP is a property of the pixels and does not depend on the
+machine's load; the seconds do.
 """
 
 from __future__ import annotations
@@ -127,7 +128,7 @@ def main(argv=None) -> int:
     reg = discover(lazy=True)
     print(f"load average {os.getloadavg()[0]:.1f}; {len(todo)} still(s); reference {args.ref_spp} spp + OIDN; "
           f"clean = FLIP <= {CLEAN}", flush=True)
-    worst = {}
+    results = {}
     for preset in presets:
         cache = paths().figures / ".bench-cache" / "clean"
         cache.mkdir(parents=True, exist_ok=True)
@@ -150,13 +151,23 @@ def main(argv=None) -> int:
             print(f"{fid + '#' + str(k + 1):44s} {kind:>10s} {spp:4d} {f:7.4f} {res.timings['total']:9.1f}  "
                   f"{'cached' if ref_s is None else f'{ref_s:.0f} s'}{mark}   [{i + 1}/{len(todo)}, "
                   f"~{left / 60:.0f} min left]", flush=True)
-        worst[preset.key] = rows
+        results[preset.key] = rows
     print("\nsummary (mean FLIP against the converged reference; clean <= 0.02)")
     print(f"{'preset':24s} {'stills':>6s} {'not clean':>9s} {'median':>7s} {'worst':>7s}  worst still")
-    for key, rows in worst.items():
+    for key, rows in results.items():
         fl = np.array([r[3] for r in rows])
         w = max(rows, key=lambda r: r[3])
         print(f"{key:24s} {len(rows):6d} {int(np.sum(fl > CLEAN)):9d} {np.median(fl):7.4f} {w[3]:7.4f}  {w[0]}")
+    for key, rows in results.items():
+        per_figure = {}
+        for row in rows:  # each figure's noisiest step
+            fid = row[0].rpartition("#")[0]
+            if fid not in per_figure or row[3] > per_figure[fid][3]:
+                per_figure[fid] = row
+        print(f"\n{key}: each figure's noisiest step checked ({len(per_figure)} figures)")
+        for fid, row in sorted(per_figure.items(), key=lambda kv: -kv[1][3]):
+            mark = "  NOT CLEAN" if row[3] > CLEAN else ""
+            print(f"{fid:36s} #{row[0].rpartition('#')[2]:<3s} {row[2]:4d} spp {row[3]:7.4f}{mark}")
     return 0
 
 
