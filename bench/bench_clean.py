@@ -164,7 +164,7 @@ def main(argv=None) -> int:
             fid = row[0].rpartition("#")[0]
             if fid not in per_figure or row[3] > per_figure[fid][3]:
                 per_figure[fid] = row
-        print(f"\n{key}: each figure's noisiest step checked ({len(per_figure)} figures)")
+        print(f"\n{key}: each figure's noisiest step checked ({len(per_figure)} figure(s))")
         for fid, row in sorted(per_figure.items(), key=lambda kv: -kv[1][3]):
             mark = "  NOT CLEAN" if row[3] > CLEAN else ""
             print(f"{fid:36s} #{row[0].rpartition('#')[2]:<3s} {row[2]:4d} spp {row[3]:7.4f}{mark}")
