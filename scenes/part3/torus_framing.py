@@ -84,8 +84,8 @@ def torus_framing():
         Label(r"$v$", at=vcirc[9] + (0.0, -0.15, 0.15), colour="angle", size=0.9, offset=(-1.3, 0.0)),
         Label(r"the torus in $\mathbb{R}^3$", at=TORUS_AT + (0.0, -1.35, -0.75), colour="curve", size=0.85),
         Label(r"its frames $q(u, v)$ in $S^3$", at=MAP_AT + (0.0, -1.35, -0.75), colour="curve", size=0.85),
-        Label(r"(stereographic: $q_0 < 0$ drawn small)", at=MAP_AT + (0.0, -1.35, -0.75),
-              colour="grey", size=0.65, offset=(0.0, -1.7)),
+        Label(r"(stereographic: $q_0 < 0$ drawn small)", at=MAP_AT + (0.0, 0.0, 1.2),
+              colour="grey", size=0.65),  # above the S³ torus: below its name there is no room at ci
     ]
     return Stage(objects=objects, labels=labels,
                  camera=Camera.looking_at(target=(0, 0, 0), azimuth=-90, elevation=35),
