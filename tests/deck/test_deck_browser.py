@@ -730,6 +730,10 @@ def test_speaker_notes_and_the_presenter_view_in_sync(deck, browser, page):
     pres.wait_for(f"deck.index === {frames}", timeout=5)
     pres.eval("new Promise(r => setTimeout(r, 300))")
     browser.send("Target.closeTarget", {"targetId": pres.target_id})
+    deadline = time.monotonic() + 5  # closeTarget returns before the page is gone: wait until it is
+    while pres.target_id in {t["targetId"] for t in browser.targets()} and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert pres.target_id not in {t["targetId"] for t in browser.targets()}, "the presenter window closes"
     page.eval("deck.go(3, 0)")
     other.eval("new Promise(r => setTimeout(r, 300))")
     assert other.eval("deck.index") == frames, "without a presenter view, two tabs leave each other be"
