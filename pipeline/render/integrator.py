@@ -22,6 +22,16 @@ Everything else is `path`: next-event estimation with MIS (power heuristic), Rus
 `rr_depth`, and `max_depth`. It is unbiased for the same light transport as `volpath` with masks and no
 media: tests/render/test_integrator.py checks a white furnace and the mean of a shell scene against
 `volpath`.
+
+Two options the stock scenes leave off (`bench/bench_samples.py` measures them; README, Time to a clean
+slide, says why they stay off):
+
+* ``sky_probes`` (default 0): k more BSDF samples at a path's first surface whose rays only ask whether
+  they reach the sky (through the walls).  Each adds 1/(k+1) of the sky's light along it, and the path's
+  own BSDF sample, when it reaches the sky next, counts 1/(k+1): the same expected value, with k+1
+  samples of the ambient occlusion around objects on the floor.
+* ``walls`` (default true): false for a scene without masks, where shadow and probe rays are one
+  `ray_test` each and no null transmission is evaluated (`path`'s cost).
 """
 
 from __future__ import annotations
@@ -54,11 +64,52 @@ def register() -> None:
             self.max_depth = int(props.get("max_depth", 12))
             self.rr_depth = int(props.get("rr_depth", 5))
             self.max_walls = int(props.get("max_walls", 16))
+            self.sky_probes = int(props.get("sky_probes", 0))
+            self.walls = bool(props.get("walls", True))  # False: no mask in the scene, plain shadow rays
             if props.get("hide_emitters", False):
                 raise ValueError("seethrough: hide_emitters is not supported (the studio shows its emitters)")
-            if self.max_depth < 1 or self.rr_depth < 1 or self.max_walls < 0:
-                raise ValueError("seethrough: max_depth and rr_depth must be >= 1 and max_walls >= 0, got "
-                                 f"{self.max_depth}, {self.rr_depth}, {self.max_walls}")
+            if self.max_depth < 1 or self.rr_depth < 1 or self.max_walls < 0 or self.sky_probes < 0:
+                raise ValueError("seethrough: max_depth and rr_depth must be >= 1, max_walls and sky_probes >= 0, "
+                                 f"got {self.max_depth}, {self.rr_depth}, {self.max_walls}, {self.sky_probes}")
+
+        def _tau(self, si, bsdf, active):
+            """Null transmission of the surface at si (0 for an opaque one; always 0 without walls)."""
+            if not self.walls:
+                return mi.Float(0.0)
+            return dr.select(active & si.is_valid(),
+                             dr.mean(mi.unpolarized_spectrum(bsdf.eval_null_transmission(si, active))), 0.0)
+
+        def _shadow(self, scene, si, ds, active):
+            """Transmission from si to the light sample ds: through the walls, or one shadow ray without any."""
+            if self.walls:
+                return self._transmission(scene, si, ds, active)
+            return dr.select(scene.ray_test(si.spawn_ray_to(ds.p), active), 0.0, 1.0)
+
+        def _sky(self, scene, si, d, active):
+            """Transmission from si along d to the sky (0 if something opaque is in the way)."""
+            if self.walls:
+                return self._sky_transmission(scene, si, d, active)
+            return dr.select(scene.ray_test(si.spawn_ray(d), active), 0.0, 1.0)
+
+        @dr.syntax
+        def _sky_transmission(self, scene, si, d, active):
+            """Product of the null transmissions along the ray from si in direction d if it reaches the sky
+            (0 if it meets an opaque surface, an emitter included, or more than `max_walls` walls)."""
+            ray = si.spawn_ray(d)
+            trans = mi.Float(1.0)
+            crossed = mi.UInt32(0)
+            alive = mi.Bool(active)
+            open_sky = mi.Bool(False)
+            while dr.hint(alive, max_iterations=-1, label="seethrough sky probe"):
+                hit_si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=False, active=alive)
+                hit = alive & hit_si.is_valid()
+                open_sky |= alive & ~hit_si.is_valid()
+                tau = dr.mean(mi.unpolarized_spectrum(hit_si.bsdf(ray).eval_null_transmission(hit_si, hit)))
+                trans[hit] *= tau
+                crossed[hit] += 1
+                alive = hit & (trans > 0) & (crossed <= self.max_walls)
+                ray[alive] = hit_si.spawn_ray(ray.d)
+            return dr.select(open_sky, trans, 0.0)
 
         @dr.syntax
         def _transmission(self, scene, si, ds, active):
@@ -93,20 +144,22 @@ def register() -> None:
             prev_si = dr.zeros(mi.SurfaceInteraction3f)
             prev_pdf = mi.Float(1.0)
             prev_delta = mi.Bool(True)
+            env = scene.environment() if self.sky_probes > 0 else None
 
             while dr.hint(active, max_iterations=-1, label="seethrough"):
                 si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=(depth == 0))
                 bsdf = si.bsdf(ray)
-                tau = dr.select(si.is_valid(),
-                                dr.mean(mi.unpolarized_spectrum(bsdf.eval_null_transmission(si))), 0.0)
+                tau = self._tau(si, bsdf, mi.Bool(True))
                 passing = active & si.is_valid() & (walls < self.max_walls) & (sampler.next_1d() < tau)
                 surface = active & ~passing
                 scale = dr.rcp(dr.maximum(1.0 - tau, 1e-6))  # surface event: the nested BSDF
 
-                # Emission where the path arrives (MIS against the light sample of the last vertex).
+                # Emission where the path arrives (MIS against the light sample of the last vertex).  The
+                # sky seen from the first surface is averaged with that vertex's sky probes (below).
                 ds = mi.DirectionSample3f(scene, si=si, ref=prev_si)
                 em_pdf = scene.pdf_emitter_direction(prev_si, ds, ~prev_delta)
-                L[surface] += beta * _mis(prev_pdf, em_pdf) * ds.emitter.eval(si, surface)
+                sky_share = dr.select(~si.is_valid() & (depth == 1), 1.0 / (1 + self.sky_probes), 1.0)
+                L[surface] += sky_share * beta * _mis(prev_pdf, em_pdf) * ds.emitter.eval(si, surface)
 
                 go = surface & (depth + 1 < self.max_depth) & si.is_valid()
 
@@ -114,7 +167,7 @@ def register() -> None:
                 go_em = go & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Smooth)
                 dse, em_weight = scene.sample_emitter_direction(si, sampler.next_2d(), False, go_em)
                 go_em &= dse.pdf != 0.0
-                trans = self._transmission(scene, si, dse, go_em)
+                trans = self._shadow(scene, si, dse, go_em)
                 value, pdf_b = bsdf.eval_pdf(ctx, si, si.to_local(dse.d), go_em)
                 mis_em = dr.select(dse.delta, 1.0, _mis(dse.pdf, pdf_b * scale))
                 L[go_em] += beta * mis_em * (value * scale) * em_weight * trans
@@ -122,6 +175,26 @@ def register() -> None:
                 # BSDF sample.  A mask samples its nested BSDF when u < opacity: u in [0, 1 - tau)
                 # gives weight = the nested weight and pdf = opacity x the nested pdf.
                 bs, bsdf_weight = bsdf.sample(ctx, si, sampler.next_1d() * (1.0 - tau), sampler.next_2d(), go)
+                # Sky probes at the first surface: more BSDF samples whose rays only ask whether they reach
+                # the sky (through the walls).  Each adds its share of the sky's light, and the path's own
+                # sample above counts for 1 / (1 + sky_probes) of it: the same expected value, and the
+                # ambient occlusion around every object on the floor, most of the noise, has 1 + k samples.
+                probe = go & (depth == 0) & (env is not None)
+                for _ in range(self.sky_probes):
+                    bs_k, weight_k = bsdf.sample(ctx, si, sampler.next_1d() * (1.0 - tau), sampler.next_2d(), probe)
+                    reach = probe & (bs_k.pdf > 0.0)
+                    wo_k = si.to_world(bs_k.wo)
+                    t_k = self._sky(scene, si, wo_k, reach)
+                    sky_si = dr.zeros(mi.SurfaceInteraction3f)  # a miss: the sky along wo_k
+                    sky_si.t = dr.inf
+                    sky_si.wi = -wo_k
+                    ds_k = mi.DirectionSample3f(scene, si=sky_si, ref=si)
+                    # MIS against the sky's own light samples, as for the path's sample (none in the studio)
+                    em_pdf_k = scene.pdf_emitter_direction(
+                        si, ds_k, reach & ~mi.has_flag(bs_k.sampled_type, mi.BSDFFlags.Delta))
+                    mis_k = _mis(bs_k.pdf * scale, em_pdf_k)
+                    sky = env.eval(sky_si, reach) if env is not None else mi.Spectrum(0.0)
+                    L[reach] += beta * weight_k * t_k * mis_k * sky / (1 + self.sky_probes)
                 beta[go] *= bsdf_weight
                 eta[go] *= bs.eta
                 prev_si[surface] = dr.detach(si, True)
@@ -144,7 +217,8 @@ def register() -> None:
             return []
 
         def to_string(self):
-            return f"SeeThrough[max_depth={self.max_depth}, rr_depth={self.rr_depth}, max_walls={self.max_walls}]"
+            return (f"SeeThrough[max_depth={self.max_depth}, rr_depth={self.rr_depth}, max_walls={self.max_walls}, "
+                    f"sky_probes={self.sky_probes}, walls={self.walls}]")
 
     mi.register_integrator("seethrough", lambda props: SeeThrough(props))
     _REGISTERED.add(variant)

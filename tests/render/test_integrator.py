@@ -86,3 +86,66 @@ def test_path_is_used_without_masks_and_seethrough_refuses_hidden_emitters(pr):
     register()
     with pytest.raises(Exception, match="hide_emitters is not supported"):
         mi.load_dict({"type": "seethrough", "hide_emitters": True})
+
+
+@pytest.mark.parametrize("opacity", [0.0, 0.3])
+def test_sky_probes_keep_the_white_furnace_at_one(pr, opacity):
+    """`sky_probes` re-weights the sky seen from the first surface (1/(k+1) each): the furnace stays at 1.
+    Counting the path's own sky sample in full as well would give 1 + k/(k+1)·(share of sky) > 1."""
+    import mitsuba as mi
+
+    scene = _furnace(mi, {"type": "diffuse", "reflectance": {"type": "rgb", "value": 1.0}}, opacity)
+    img = _render(mi, scene, {"type": "seethrough", "max_depth": 64, "sky_probes": 2}, spp=256)
+    assert img[10:22, 10:22].mean() == pytest.approx(1.0, abs=0.01)
+
+
+def _studio(mi, stage, preset):
+    from pipeline.render.scene import build_scene
+
+    scene, _ = build_scene(stage, preset, {})
+    return scene
+
+
+def test_sky_probes_and_no_walls_keep_the_studio_image_and_cut_the_floors_noise(pr):
+    """An opaque stage in the studio: `walls=False` with or without sky probes gives `path`'s image to noise,
+    block by block, and two probes cut the per-pixel noise of the floor around the objects."""
+    import mitsuba as mi
+    from render_helpers import tube_scene
+
+    preset = get_preset("ci").override(width=64, height=36)
+    scene = _studio(mi, tube_scene(), preset)
+    blocks = lambda x: x.reshape(4, 9, 4, 16, 3).mean(axis=(1, 3))  # noqa: E731
+    ref = _render(mi, scene, {"type": "path", "max_depth": preset.max_depth, "hide_emitters": False}, 1024, seed=5)
+    for extra in ({"walls": False}, {"walls": False, "sky_probes": 2}):
+        img = _render(mi, scene, {"type": "seethrough", "max_depth": preset.max_depth, **extra}, 1024, seed=6)
+        np.testing.assert_allclose(blocks(img), blocks(ref), rtol=0.02, atol=0.01, err_msg=str(extra))
+
+    def noise(extra):
+        d = {"type": "seethrough", "max_depth": preset.max_depth, "walls": False, **extra}
+        a, b = (_render(mi, scene, d, 16, seed=s) for s in (7, 8))
+        return float(np.mean((a - b) ** 2))
+
+    plain, probed = noise({}), noise({"sky_probes": 2})
+    assert probed < 0.8 * plain, (plain, probed)
+
+
+def test_sky_probes_through_shells_match_volpath(pr):
+    """Probe rays pass the shells' walls with their null transmission: the shell stage's image is volpath's."""
+    import mitsuba as mi
+
+    preset = get_preset("ci").override(width=64, height=36)
+    scene = _studio(mi, shell_scene(), preset)
+    ours = _render(mi, scene, {"type": "seethrough", "max_depth": preset.max_depth, "sky_probes": 2}, 1024, seed=3)
+    ref = _render(mi, scene, {"type": "volpath", "max_depth": preset.max_depth}, 1024, seed=4)
+    blocks = lambda x: x.reshape(4, 9, 4, 16, 3).mean(axis=(1, 3))  # noqa: E731
+    np.testing.assert_allclose(blocks(ours), blocks(ref), rtol=0.02, atol=0.01)
+
+
+def test_seethrough_refuses_negative_sky_probes(pr):
+    import mitsuba as mi
+
+    from pipeline.render.integrator import register
+
+    register()
+    with pytest.raises(Exception, match="sky_probes"):
+        mi.load_dict({"type": "seethrough", "sky_probes": -1})
