@@ -11,6 +11,15 @@ and the mean FLIP (LDR, after the sRGB curve) of each against the reference, wit
   guides 16 spp          multijitter, albedo/normal/depth guides at 16 spp (less guide noise)
   guides 16 + clean_aux  the same, and OIDN told the guides are noise-free
   no denoise             multijitter, raw
+  guides prefiltered     OIDN's own albedo / normal filters on the guides first (bench/noise_variants.py)
+  ... + clean_aux        the same, and OIDN told the guides are noise-free (Cycles' "Accurate" prefilter)
+  see-through guides     albedo / normal blended through mask walls by opacity (bench/noise_variants.py)
+  blue-noise 1st vertex  pixel and first-vertex samples from one Morton-ordered, Owen-scrambled Sobol
+                         sequence over the image: screen-space blue-noise error (bench/noise_variants.py)
+  sky probes k           `seethrough` with k sky probes at the first surface (pipeline/render/integrator.py),
+                         and "no probes, N spp": more samples instead; seconds of the beauty pass alone
+  direct light only      max_depth 2, against a 1024 spp direct-light-only reference of its own: is the
+                         noise in the first vertex?
 
 FLIP is a property of the pixels, so it does not depend on the machine's load; the seconds do (the
 load average is printed).  The comparison with Cycles is `make bench-peer`.
@@ -43,13 +52,13 @@ def render(stage, preset, *, sampler="multijitter", clean_aux=False, seed=1):
     def sampler_dict(spp):
         return {"type": sampler, "sample_count": int(spp)}
 
-    def denoise(color, albedo=None, normal=None):
+    def denoise(color, albedo=None, normal=None, quality="high"):
         import pyoidn
 
         c = np.ascontiguousarray(np.maximum(color, 0.0), dtype=np.float32)
         a = np.ascontiguousarray(np.clip(albedo, 0.0, 1.0), dtype=np.float32)
         n = np.ascontiguousarray(np.clip(normal, -1.0, 1.0), dtype=np.float32)
-        out = pyoidn.denoise(c, a, n, hdr=True, quality="high", clean_aux=clean_aux)
+        out = pyoidn.denoise(c, a, n, hdr=True, quality=quality, clean_aux=clean_aux)
         return np.maximum(np.asarray(out, dtype=np.float32), 0.0)
 
     scene_mod.sampler_dict, render_mod.denoise = sampler_dict, denoise
@@ -59,6 +68,94 @@ def render(stage, preset, *, sampler="multijitter", clean_aux=False, seed=1):
         return res.color, time.perf_counter() - t0
     finally:
         scene_mod.sampler_dict, render_mod.denoise = saved_sampler, saved_denoise
+
+
+def where_the_error_is(stage, preset, ref, *, seed=1) -> str:
+    """The stock image's mean FLIP split into the floor (hit, normal +z) and the rest, as shares of the mean."""
+    import flip_evaluator
+
+    from pipeline.palette import linear_to_srgb
+    from pipeline.render import render_stage
+
+    res = render_stage(stage, preset, seed=seed)
+    srgb = [np.asarray(linear_to_srgb(np.clip(x[..., :3], 0, 1)), np.float32) for x in (ref, res.color)]
+    flip_map = np.asarray(flip_evaluator.evaluate(*srgb, "LDR", applyMagma=False)[0]).reshape(res.color.shape[:2])
+    floor = (res.depth[..., 0] > 0) & (res.normal[..., 2] > 0.99)
+    total = flip_map.size
+    return (f"stock FLIP {flip_map.mean():.4f} = floor {flip_map[floor].sum() / total:.4f} ({floor.mean():.0%} of "
+            f"pixels) + the rest {flip_map[~floor].sum() / total:.4f}")
+
+
+def rendered_spp(n: int) -> int:
+    """The count `multijitter` renders for n (an a x b grid, a = floor(sqrt(n)))."""
+    a = int(np.floor(np.sqrt(n)))
+    return a * int(np.ceil(n / a))
+
+
+def sky_probe_rows(stage, preset, ref, *, seed=1, probes=(0, 1, 2, 3), more=(1.25, 1.5, 2.0)):
+    """`seethrough` with k sky probes at the preset's spp, and k = 0 with more samples instead: rows of
+    (name, FLIP, seconds of the beauty pass alone, warm, the faster of two), denoised with the stock guides."""
+    import mitsuba as mi
+
+    from pipeline.compare import flip_linear
+    from pipeline.render import render as render_mod
+    from pipeline.render.materials import is_masked
+    from pipeline.render.scene import build_scene
+
+    res = render_mod.render_stage(stage, preset, seed=seed)
+    albedo, normal = render_mod._oidn_guides(res.albedo, res.normal, res.depth)
+    scene, _ = build_scene(stage, preset)
+    walls = any(is_masked(s.look) for s in stage.shapes)
+    runs = [(f"sky probes {k}", k, preset.spp) for k in probes]
+    runs += [(f"no probes, {rendered_spp(round(preset.spp * f))} spp", 0, rendered_spp(round(preset.spp * f)))
+             for f in more]
+    rows = []
+    for name, k, spp in runs:
+        integrator = mi.load_dict({"type": "seethrough", "max_depth": int(preset.max_depth), "sky_probes": k,
+                                   "walls": walls})
+        mi.render(scene, integrator=integrator, seed=seed, spp=spp)  # compile
+        secs = []
+        for _ in range(2):
+            t0 = time.perf_counter()
+            raw = np.array(mi.render(scene, integrator=integrator, seed=seed, spp=spp), dtype=np.float32)[..., :3]
+            secs.append(time.perf_counter() - t0)
+        rows.append((name, flip_linear(ref, render_mod.denoise(raw, albedo, normal)), min(secs)))
+    return rows
+
+
+def render_variant(stage, preset, variant, *, seed=1):
+    """One of the noise_variants rows: (denoised colour, seconds of the whole variant)."""
+    import mitsuba as mi
+    import pyoidn
+
+    from pipeline.render import render as render_mod
+    from pipeline.render import scene as scene_mod
+
+    sys.path.insert(0, str(ROOT / "bench"))
+    import noise_variants
+
+    t0 = time.perf_counter()
+    res = render_mod.render_stage(stage, preset, seed=seed)
+    noise_variants.register()
+    albedo, normal = render_mod._oidn_guides(res.albedo, res.normal, res.depth)
+    raw = res.raw_color
+    if variant in ("prefilter", "prefilter+clean_aux"):
+        albedo, normal = noise_variants.prefiltered_guides(albedo, normal)
+        c = np.ascontiguousarray(np.maximum(raw, 0.0), dtype=np.float32)
+        out = pyoidn.denoise(c, albedo, normal, hdr=True, quality="high", clean_aux=variant.endswith("clean_aux"))
+        return np.maximum(np.asarray(out, dtype=np.float32), 0.0), time.perf_counter() - t0
+    scene, _ = scene_mod.build_scene(stage, preset)
+    if variant == "see-through guides":
+        g = np.array(mi.render(scene, integrator=mi.load_dict({"type": "seethrough_guides"}),
+                               seed=seed + 0x5EED, spp=int(preset.aov_spp)), dtype=np.float32)
+        albedo, normal = np.clip(g[..., 0:3], 0.0, 1.0), np.clip(g[..., 3:6], -1.0, 1.0)
+    elif variant == "blue-noise":
+        integrator = mi.load_dict({"type": "bluenoise_direct", "max_depth": int(preset.max_depth)})
+        t0 = time.perf_counter()  # this variant's own beauty pass replaces the stock one
+        raw = np.array(integrator.render(scene, seed=seed, spp=int(preset.spp)), dtype=np.float32)
+    else:
+        raise ValueError(f"unknown variant {variant!r}")
+    return render_mod.denoise(raw, albedo, normal), time.perf_counter() - t0
 
 
 def main(argv=None) -> int:
@@ -104,6 +201,23 @@ def main(argv=None) -> int:
         for name, kw, preset in rows:
             img, secs = render(stage, preset, **kw)
             print(f"{item:34s} {name:24s} {flip_linear(ref, img):7.4f} {secs:9.2f}", flush=True)
+        print(f"{'':34s} {where_the_error_is(stage, base.override(spp=args.spp), ref)}", flush=True)
+        for name, variant in (("guides prefiltered", "prefilter"), ("guides pre. + clean_aux", "prefilter+clean_aux"),
+                              ("see-through guides", "see-through guides"), ("blue-noise 1st vertex", "blue-noise")):
+            img, secs = render_variant(stage, base.override(spp=args.spp), variant)
+            print(f"{item:34s} {name:24s} {flip_linear(ref, img):7.4f} {secs:9.2f}", flush=True)
+        for name, flip, secs in sky_probe_rows(stage, base.override(spp=args.spp), ref):
+            print(f"{item:34s} {name:24s} {flip:7.4f} {secs:9.2f}  (beauty pass alone)", flush=True)
+        direct = base.override(max_depth=2)
+        ref_path = cache / f"{fig_id.replace('/', '_')}-{k + 1}-{W}x{H}-{args.ref_spp}-direct.npy"
+        if ref_path.is_file():
+            ref = np.load(ref_path)
+        else:
+            ref, secs = render(stage, direct.override(spp=args.ref_spp))
+            np.save(ref_path, ref)
+            print(f"{item:34s} {'reference, direct only':24s} {'':>7s} {secs:9.1f}", flush=True)
+        img, secs = render(stage, direct.override(spp=args.spp))
+        print(f"{item:34s} {'direct light only':24s} {flip_linear(ref, img):7.4f} {secs:9.2f}", flush=True)
     return 0
 
 
