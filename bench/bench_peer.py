@@ -10,8 +10,9 @@ cached under figures/.bench-cache/peer/), then at each spp both render it as a w
 bench/peer/cycles_render.py with .venv-peer's `bpy`), interleaved, `--repeats` times.  Each image is
 scored by mean FLIP (LDR, after the sRGB curve) against its own renderer's reference.
 
-"Time to clean" is the wall time of the fewest spp whose FLIP is <= 0.02 (the deck's bar for a clean
-slide); the ratio column is project / Cycles (the goal is <= 0.5).  The machine's load average is
+"Time to clean" is the fastest whole-process wall time among the spp whose FLIP is <= 0.02 (the deck's bar
+for a clean slide; not simply the fewest such spp: a power-of-two count can render faster than a smaller
+one); the ratio column is project / Cycles (the goal is <= 0.5).  The machine's load average is
 printed: seconds taken on a loaded machine are upper bounds, FLIP does not depend on load.
 """
 
@@ -125,12 +126,12 @@ def main(argv=None) -> int:
                       flush=True)
             clean = {}
             for who in ("project", "cycles"):
-                ok = [(spp, r[who]) for spp, r in sorted(rows.items()) if r[who][2] <= CLEAN]
-                clean[who] = (ok[0][0], ok[0][1][0]) if ok else None
+                ok = [(r[who][0], spp) for spp, r in sorted(rows.items()) if r[who][2] <= CLEAN]
+                clean[who] = (min(ok)[1], min(ok)[0]) if ok else None
             summary.append((item, W, H, clean))
     if args.refs_only:
         return 0
-    print("\ntime to clean (fewest spp with FLIP <= 0.02; its fastest whole-process wall time)")
+    print("\ntime to clean (the fastest whole-process wall time of an spp with FLIP <= 0.02)")
     print(f"{'figure':32s} {'size':>8s} | {'project':>14s} | {'Cycles':>14s} | {'ratio':>6s}")
     for item, W, H, clean in summary:
         cell = {w: (f"{c[1]:6.1f} s @{c[0]:<4d}" if c else f"not ≤{max(spps)} spp") for w, c in clean.items()}
