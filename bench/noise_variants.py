@@ -209,7 +209,7 @@ def register() -> None:
                 first = depth == 0
                 si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=first)
                 bsdf = si.bsdf(ray)
-                tau = dr.select(si.is_valid(), dr.mean(mi.unpolarized_spectrum(bsdf.eval_null_transmission(si))), 0.0)
+                tau = self._tau(si, bsdf)
                 u_pass = dr.select(first & (walls == 0), u_more.x, sampler.next_1d())
                 passing = active & si.is_valid() & (walls < self.max_walls) & (u_pass < tau)
                 surface = active & ~passing

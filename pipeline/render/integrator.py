@@ -31,7 +31,8 @@ slide, says why they stay off):
   own BSDF sample, when it reaches the sky next, counts 1/(k+1): the same expected value, with k+1
   samples of the ambient occlusion around objects on the floor.
 * ``walls`` (default true): false for a scene without masks, where shadow and probe rays are one
-  `ray_test` each and no null transmission is evaluated (`path`'s cost).
+  `ray_test` each and no null transmission is evaluated (about `path`'s cost: 0.42 s against 0.40 s on the
+  tubes at 480×270 and 16 spp, timed by hand).
 """
 
 from __future__ import annotations
@@ -72,12 +73,11 @@ def register() -> None:
                 raise ValueError("seethrough: max_depth and rr_depth must be >= 1, max_walls and sky_probes >= 0, "
                                  f"got {self.max_depth}, {self.rr_depth}, {self.max_walls}, {self.sky_probes}")
 
-        def _tau(self, si, bsdf, active):
+        def _tau(self, si, bsdf):
             """Null transmission of the surface at si (0 for an opaque one; always 0 without walls)."""
             if not self.walls:
                 return mi.Float(0.0)
-            return dr.select(active & si.is_valid(),
-                             dr.mean(mi.unpolarized_spectrum(bsdf.eval_null_transmission(si, active))), 0.0)
+            return dr.select(si.is_valid(), dr.mean(mi.unpolarized_spectrum(bsdf.eval_null_transmission(si))), 0.0)
 
         def _shadow(self, scene, si, ds, active):
             """Transmission from si to the light sample ds: through the walls, or one shadow ray without any."""
@@ -86,35 +86,20 @@ def register() -> None:
             return dr.select(scene.ray_test(si.spawn_ray_to(ds.p), active), 0.0, 1.0)
 
         def _sky(self, scene, si, d, active):
-            """Transmission from si along d to the sky (0 if something opaque is in the way)."""
+            """Transmission from si along d to the sky (0 if something opaque, an emitter included, is in the
+            way): through the walls, or one ray without any."""
             if self.walls:
-                return self._sky_transmission(scene, si, d, active)
+                return self._through_walls(scene, si.spawn_ray(d), active)
             return dr.select(scene.ray_test(si.spawn_ray(d), active), 0.0, 1.0)
 
-        @dr.syntax
-        def _sky_transmission(self, scene, si, d, active):
-            """Product of the null transmissions along the ray from si in direction d if it reaches the sky
-            (0 if it meets an opaque surface, an emitter included, or more than `max_walls` walls)."""
-            ray = si.spawn_ray(d)
-            trans = mi.Float(1.0)
-            crossed = mi.UInt32(0)
-            alive = mi.Bool(active)
-            open_sky = mi.Bool(False)
-            while dr.hint(alive, max_iterations=-1, label="seethrough sky probe"):
-                hit_si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=False, active=alive)
-                hit = alive & hit_si.is_valid()
-                open_sky |= alive & ~hit_si.is_valid()
-                tau = dr.mean(mi.unpolarized_spectrum(hit_si.bsdf(ray).eval_null_transmission(hit_si, hit)))
-                trans[hit] *= tau
-                crossed[hit] += 1
-                alive = hit & (trans > 0) & (crossed <= self.max_walls)
-                ray[alive] = hit_si.spawn_ray(ray.d)
-            return dr.select(open_sky, trans, 0.0)
-
-        @dr.syntax
         def _transmission(self, scene, si, ds, active):
             """Product of the null transmissions of the walls between si and the light sample ds."""
-            ray = si.spawn_ray_to(ds.p)
+            return self._through_walls(scene, si.spawn_ray_to(ds.p), active)
+
+        @dr.syntax
+        def _through_walls(self, scene, ray, active):
+            """Product of the null transmissions of the walls along `ray` up to its maxt (an opaque surface
+            gives 0; so do more than `max_walls` walls)."""
             trans = mi.Float(1.0)
             crossed = mi.UInt32(0)
             alive = mi.Bool(active)
@@ -149,7 +134,7 @@ def register() -> None:
             while dr.hint(active, max_iterations=-1, label="seethrough"):
                 si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=(depth == 0))
                 bsdf = si.bsdf(ray)
-                tau = self._tau(si, bsdf, mi.Bool(True))
+                tau = self._tau(si, bsdf)
                 passing = active & si.is_valid() & (walls < self.max_walls) & (sampler.next_1d() < tau)
                 surface = active & ~passing
                 scale = dr.rcp(dr.maximum(1.0 - tau, 1e-6))  # surface event: the nested BSDF
