@@ -70,17 +70,15 @@ def render(stage, preset, *, sampler="multijitter", clean_aux=False, seed=1):
         scene_mod.sampler_dict, render_mod.denoise = saved_sampler, saved_denoise
 
 
-def where_the_error_is(stage, preset, ref, *, seed=1) -> str:
+def where_the_error_is(stock, ref) -> str:
     """The stock image's mean FLIP split into the floor (hit, normal +z) and the rest, as shares of the mean."""
     import flip_evaluator
 
     from pipeline.palette import linear_to_srgb
-    from pipeline.render import render_stage
 
-    res = render_stage(stage, preset, seed=seed)
-    srgb = [np.asarray(linear_to_srgb(np.clip(x[..., :3], 0, 1)), np.float32) for x in (ref, res.color)]
-    flip_map = np.asarray(flip_evaluator.evaluate(*srgb, "LDR", applyMagma=False)[0]).reshape(res.color.shape[:2])
-    floor = (res.depth[..., 0] > 0) & (res.normal[..., 2] > 0.99)
+    srgb = [np.asarray(linear_to_srgb(np.clip(x[..., :3], 0, 1)), np.float32) for x in (ref, stock.color)]
+    flip_map = np.asarray(flip_evaluator.evaluate(*srgb, "LDR", applyMagma=False)[0]).reshape(stock.color.shape[:2])
+    floor = (stock.depth[..., 0] > 0) & (stock.normal[..., 2] > 0.99)
     total = flip_map.size
     return (f"stock FLIP {flip_map.mean():.4f} = floor {flip_map[floor].sum() / total:.4f} ({floor.mean():.0%} of "
             f"pixels) + the rest {flip_map[~floor].sum() / total:.4f}")
@@ -92,23 +90,21 @@ def rendered_spp(n: int) -> int:
     return a * int(np.ceil(n / a))
 
 
-def sky_probe_rows(stage, preset, ref, *, seed=1, probes=(0, 1, 2, 3), more=(1.25, 1.5, 2.0)):
-    """`seethrough` with k sky probes at the preset's spp, and k = 0 with more samples instead: rows of
+def sky_probe_rows(stage, scene, stock, ref, *, seed=1, probes=(0, 1, 2, 3), more=(1.25, 1.5, 2.0)):
+    """`seethrough` with k sky probes at the stock render's spp, and k = 0 with more samples instead: rows of
     (name, FLIP, seconds of the beauty pass alone, warm, the faster of two), denoised with the stock guides."""
     import mitsuba as mi
 
     from pipeline.compare import flip_linear
     from pipeline.render import render as render_mod
     from pipeline.render.materials import is_masked
-    from pipeline.render.scene import build_scene
 
-    res = render_mod.render_stage(stage, preset, seed=seed)
-    albedo, normal = render_mod._oidn_guides(res.albedo, res.normal, res.depth)
-    scene, _ = build_scene(stage, preset)
+    preset = stock.preset
+    albedo, normal = render_mod._oidn_guides(stock.albedo, stock.normal, stock.depth)
     walls = any(is_masked(s.look) for s in stage.shapes)
     runs = [(f"sky probes {k}", k, preset.spp) for k in probes]
-    runs += [(f"no probes, {rendered_spp(round(preset.spp * f))} spp", 0, rendered_spp(round(preset.spp * f)))
-             for f in more]
+    counts = sorted({rendered_spp(round(preset.spp * f)) for f in more} - {preset.spp})
+    runs += [(f"no probes, {n} spp", 0, n) for n in counts]
     rows = []
     for name, k, spp in runs:
         integrator = mi.load_dict({"type": "seethrough", "max_depth": int(preset.max_depth), "sky_probes": k,
@@ -123,39 +119,47 @@ def sky_probe_rows(stage, preset, ref, *, seed=1, probes=(0, 1, 2, 3), more=(1.2
     return rows
 
 
-def render_variant(stage, preset, variant, *, seed=1):
-    """One of the noise_variants rows: (denoised colour, seconds of the whole variant)."""
+def render_variant(scene, stock, variant, *, seed=1):
+    """One of the noise_variants rows from the stock render (`render_stage` at the same preset and seed) and
+    its scene: (denoised colour, seconds: the stock render's plus the variant's own work; the blue-noise
+    row, which renders its own beauty pass, its own alone)."""
     import mitsuba as mi
+    import noise_variants  # beside this script
     import pyoidn
 
     from pipeline.render import render as render_mod
-    from pipeline.render import scene as scene_mod
 
-    sys.path.insert(0, str(ROOT / "bench"))
-    import noise_variants
-
+    preset = stock.preset
     t0 = time.perf_counter()
-    res = render_mod.render_stage(stage, preset, seed=seed)
-    noise_variants.register()
-    albedo, normal = render_mod._oidn_guides(res.albedo, res.normal, res.depth)
-    raw = res.raw_color
+    base = stock.timings["total"]
+    albedo, normal = render_mod._oidn_guides(stock.albedo, stock.normal, stock.depth)
+    raw = stock.raw_color
     if variant in ("prefilter", "prefilter+clean_aux"):
         albedo, normal = noise_variants.prefiltered_guides(albedo, normal)
         c = np.ascontiguousarray(np.maximum(raw, 0.0), dtype=np.float32)
         out = pyoidn.denoise(c, albedo, normal, hdr=True, quality="high", clean_aux=variant.endswith("clean_aux"))
-        return np.maximum(np.asarray(out, dtype=np.float32), 0.0), time.perf_counter() - t0
-    scene, _ = scene_mod.build_scene(stage, preset)
+        return np.maximum(np.asarray(out, dtype=np.float32), 0.0), base + time.perf_counter() - t0
     if variant == "see-through guides":
         g = np.array(mi.render(scene, integrator=mi.load_dict({"type": "seethrough_guides"}),
                                seed=seed + 0x5EED, spp=int(preset.aov_spp)), dtype=np.float32)
         albedo, normal = np.clip(g[..., 0:3], 0.0, 1.0), np.clip(g[..., 3:6], -1.0, 1.0)
     elif variant == "blue-noise":
         integrator = mi.load_dict({"type": "bluenoise_direct", "max_depth": int(preset.max_depth)})
-        t0 = time.perf_counter()  # this variant's own beauty pass replaces the stock one
+        t0, base = time.perf_counter(), 0.0  # this variant's own beauty pass replaces the stock one
         raw = np.array(integrator.render(scene, seed=seed, spp=int(preset.spp)), dtype=np.float32)
     else:
         raise ValueError(f"unknown variant {variant!r}")
-    return render_mod.denoise(raw, albedo, normal), time.perf_counter() - t0
+    return render_mod.denoise(raw, albedo, normal), base + time.perf_counter() - t0
+
+
+def cached_reference(path, stage, preset, item: str, label: str):
+    """The converged image of `stage` at `preset`, from `path` or rendered (and saved) now."""
+    if path.is_file():
+        return np.load(path)
+    ref, secs = render(stage, preset)
+    np.save(path, ref)
+    print(f"{item:34s} {label:24s} {'':>7s} {secs:9.1f}", flush=True)
+    return ref
 
 
 def main(argv=None) -> int:
@@ -170,10 +174,14 @@ def main(argv=None) -> int:
     except ValueError:
         p.error(f"--size must be WxH, e.g. 480x270, got {args.size!r}")
 
+    import noise_variants  # beside this script: the variants the product does not use
+
     from pipeline.compare import flip_linear
     from pipeline.config import paths
     from pipeline.figures import discover
     from pipeline.presets import get_preset
+    from pipeline.render import render_stage
+    from pipeline.render.scene import build_scene
 
     reg = discover()
     cache = paths().figures / ".bench-cache" / "samples"
@@ -187,13 +195,8 @@ def main(argv=None) -> int:
             p.error(f"unknown figure {fig_id!r}")
         k = int(step or 1) - 1
         stage = reg.figures[fig_id].stage(k)
-        ref_path = cache / f"{fig_id.replace('/', '_')}-{k + 1}-{W}x{H}-{args.ref_spp}.npy"
-        if ref_path.is_file():
-            ref = np.load(ref_path)
-        else:
-            ref, secs = render(stage, base.override(spp=args.ref_spp))
-            np.save(ref_path, ref)
-            print(f"{item:34s} {'reference':24s} {'':>7s} {secs:9.1f}", flush=True)
+        tag = f"{fig_id.replace('/', '_')}-{k + 1}-{W}x{H}-{args.ref_spp}"
+        ref = cached_reference(cache / f"{tag}.npy", stage, base.override(spp=args.ref_spp), item, "reference")
         rows = [(s, dict(sampler=s), base.override(spp=args.spp)) for s in SAMPLERS]
         rows += [("guides 16 spp", {}, base.override(spp=args.spp, aov_spp=16)),
                  ("guides 16 + clean_aux", dict(clean_aux=True), base.override(spp=args.spp, aov_spp=16)),
@@ -201,21 +204,19 @@ def main(argv=None) -> int:
         for name, kw, preset in rows:
             img, secs = render(stage, preset, **kw)
             print(f"{item:34s} {name:24s} {flip_linear(ref, img):7.4f} {secs:9.2f}", flush=True)
-        print(f"{'':34s} {where_the_error_is(stage, base.override(spp=args.spp), ref)}", flush=True)
+        stock = render_stage(stage, base.override(spp=args.spp), seed=1)  # what the rows below start from
+        noise_variants.register()
+        scene, _ = build_scene(stage, stock.preset)
+        print(f"{'':34s} {where_the_error_is(stock, ref)}", flush=True)
         for name, variant in (("guides prefiltered", "prefilter"), ("guides pre. + clean_aux", "prefilter+clean_aux"),
                               ("see-through guides", "see-through guides"), ("blue-noise 1st vertex", "blue-noise")):
-            img, secs = render_variant(stage, base.override(spp=args.spp), variant)
+            img, secs = render_variant(scene, stock, variant)
             print(f"{item:34s} {name:24s} {flip_linear(ref, img):7.4f} {secs:9.2f}", flush=True)
-        for name, flip, secs in sky_probe_rows(stage, base.override(spp=args.spp), ref):
+        for name, flip, secs in sky_probe_rows(stage, scene, stock, ref):
             print(f"{item:34s} {name:24s} {flip:7.4f} {secs:9.2f}  (beauty pass alone)", flush=True)
         direct = base.override(max_depth=2)
-        ref_path = cache / f"{fig_id.replace('/', '_')}-{k + 1}-{W}x{H}-{args.ref_spp}-direct.npy"
-        if ref_path.is_file():
-            ref = np.load(ref_path)
-        else:
-            ref, secs = render(stage, direct.override(spp=args.ref_spp))
-            np.save(ref_path, ref)
-            print(f"{item:34s} {'reference, direct only':24s} {'':>7s} {secs:9.1f}", flush=True)
+        ref = cached_reference(cache / f"{tag}-direct.npy", stage, direct.override(spp=args.ref_spp), item,
+                               "reference, direct only")
         img, secs = render(stage, direct.override(spp=args.spp))
         print(f"{item:34s} {'direct light only':24s} {flip_linear(ref, img):7.4f} {secs:9.2f}", flush=True)
     return 0
