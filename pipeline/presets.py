@@ -97,10 +97,12 @@ class Preset:
                  aov_spp: int | None = None, max_depth: int | None = None,
                  denoise: bool | None = None) -> Preset:
         """A new preset with some values changed; the changes become part of its key.  An `spp`
-        override sets the frames' samples too (`frame_spp`)."""
+        override sets the frames' samples too (`frame_spp`), and is kept even when it equals the preset's
+        `spp`: it also replaces the figures' own budgets (`FigureSpec.still_preset`), so `--spp 16` at `draft`
+        renders a 64 spp figure at 16."""
         changes = {k: v for k, v in dict(width=width, height=height, spp=spp, aov_spp=aov_spp,
                                            max_depth=max_depth, denoise=denoise).items()
-                   if v is not None and v != getattr(self, k)}
+                   if v is not None and (v != getattr(self, k) or k == "spp")}
         if not changes:
             return self
         merged = dict(self.overrides)

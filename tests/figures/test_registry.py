@@ -40,6 +40,8 @@ def test_figure_samples_budget_is_checked_and_applies_to_its_preset_only():
     assert s.still_preset(draft) == dataclasses.replace(draft, spp=64)  # nothing else changes (frame_spp: 8)
     assert s.still_preset(final).spp == 4 and s.still_preset(ci) is ci
     assert s.still_preset(draft.override(spp=4)).spp == 4  # the user's --spp wins
+    # ... also when it is the preset's own count (it once was dropped as "no change" and the budget won)
+    assert s.still_preset(draft.override(spp=16)).spp == 16 and draft.override(spp=16).key == "draft+spp=16"
     assert dataclasses.replace(s, samples=()).still_preset(draft) is draft
 
 def test_select_globs_and_close_matches(tmp_path):

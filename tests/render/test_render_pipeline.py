@@ -241,7 +241,10 @@ def test_presets(pr):
     assert (PRESETS["final"].width, PRESETS["final"].height) == (1920, 1080)
     o = ci.override(spp=64)
     assert o.key == "ci+spp=64" and o.spp == 64 and o.name == "ci" and o != ci
-    assert ci.override(spp=ci.spp) is ci
+    assert ci.override(width=ci.width) is ci and ci.override() is ci  # no change, no new key
+    # An spp override is kept even at the preset's own count: it replaces figures' budgets and sets frame_spp.
+    same = ci.override(spp=ci.spp)
+    assert same.key == "ci+spp=16" and same.spp == 16 and same.frame_spp == 16
     assert o.override(width=100).key == "ci+width=100+spp=64"
     assert o.frame_spp == 64 and ci.frame_spp == 8  # an spp override sets the frames' samples too
     assert ci.override(spp=9).spp == 9 and ci.override(spp=36).for_frames().spp == 36
