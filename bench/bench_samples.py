@@ -16,6 +16,8 @@ and the mean FLIP (LDR, after the sRGB curve) of each against the reference, wit
   see-through guides     albedo / normal blended through mask walls by opacity (bench/noise_variants.py)
   blue-noise 1st vertex  pixel and first-vertex samples from one Morton-ordered, Owen-scrambled Sobol
                          sequence over the image: screen-space blue-noise error (bench/noise_variants.py)
+  2 x spp/2 averaged     progressive passes: two renders at half the samples (seeds 1, 2) averaged, then
+                         denoised with the stock guides: what a budget found by adding passes would cost
   sky probes k           `seethrough` with k sky probes at the first surface (pipeline/render/integrator.py),
                          and "no probes, N spp": more samples instead; seconds of the beauty pass alone
   direct light only      max_depth 2, against a 1024 spp direct-light-only reference of its own: is the
@@ -180,6 +182,7 @@ def main(argv=None) -> int:
     from pipeline.config import paths
     from pipeline.figures import discover
     from pipeline.presets import get_preset
+    from pipeline.render import render as render_mod
     from pipeline.render import render_stage
     from pipeline.render.scene import build_scene
 
@@ -212,6 +215,17 @@ def main(argv=None) -> int:
                               ("see-through guides", "see-through guides"), ("blue-noise 1st vertex", "blue-noise")):
             img, secs = render_variant(scene, stock, variant)
             print(f"{item:34s} {name:24s} {flip_linear(ref, img):7.4f} {secs:9.2f}", flush=True)
+        try:  # progressive passes: two half renders averaged (when multijitter keeps half the count)
+            half = base.override(spp=args.spp // 2) if args.spp % 2 == 0 else None
+        except ValueError:
+            half = None
+        if half is not None:
+            t0 = time.perf_counter()
+            halves = [render_stage(stage, half, seed=s).raw_color for s in (1, 2)]
+            img = render_mod.denoise((halves[0] + halves[1]) / 2,
+                                     *render_mod._oidn_guides(stock.albedo, stock.normal, stock.depth))
+            print(f"{item:34s} {f'2 x {args.spp // 2} spp averaged':24s} {flip_linear(ref, img):7.4f} "
+                  f"{time.perf_counter() - t0:9.2f}", flush=True)
         for name, flip, secs in sky_probe_rows(stage, scene, stock, ref):
             print(f"{item:34s} {name:24s} {flip:7.4f} {secs:9.2f}  (beauty pass alone)", flush=True)
         direct = base.override(max_depth=2)
