@@ -17,6 +17,19 @@ Printed per step: FLIP, the spp used, the integrator (`path` or `seethrough` for
 and the render seconds; then per preset the worst step and how many are above 0.02, and each figure's
 noisiest step among those checked.  FLIP is a property of the pixels and does not depend on the
 machine's load; the seconds do.
+
+--estimate scores without a reference: each still is rendered a second time with another seed, and the
+FLIP between the two denoised images, times EST_SCALE, stands in for the FLIP to the converged image.  It
+costs one more render instead of a reference (at `final` 1920x1080 a 256 spp reference took 132-242 s, the
+second render 10-75 s).  --check-estimate prints both beside each other (with references) so the scale
+can be re-measured; the measurement behind EST_SCALE is in the README ("Estimating FLIP without a
+reference").  Estimates are cached under figures/.bench-cache/estimate/ like references.
+
+--find-budget: for a still that is not clean, the next counts of --ladder are tried (the same reference,
+or a new estimate) until one is; with --lower, for a clean still the lower counts while it stays clean.
+Each figure's budget is the largest its stills need, printed as the `@figure(samples=...)` entry to set.
+Whole renders at each count, not passes added to one image (multijitter stratifies within a render:
+docs/design.md, section 6).  Deterministic: every render's seed is fixed.
 """
 
 from __future__ import annotations
@@ -36,6 +49,11 @@ sys.path.insert(0, str(ROOT))
 
 CLEAN = 0.02
 REF_SEED_OFFSET = 0x7EF5EED  # the reference's seed: independent of the build's
+EST_SEED_OFFSET = 0x2E57  # the estimate's second render: another seed stream than the build's and the reference's
+# FLIP(converged, a) / FLIP(a, b) for two renders a, b at the same spp with different seeds: the largest ratio
+# measured (README, "Estimating FLIP without a reference"), so an estimate errs high.
+EST_SCALE = 1.07
+LADDER = (8, 16, 25, 36, 64, 144, 256)  # --find-budget's counts (all kept by multijitter)
 
 
 def reference(stage, preset, seed: int, ref_spp: int, cache: Path) -> tuple[np.ndarray, float | None]:
@@ -57,6 +75,41 @@ def reference(stage, preset, seed: int, ref_spp: int, cache: Path) -> tuple[np.n
     np.save(tmp, img)
     os.replace(tmp, path)  # a reference is whole or absent
     return img, seconds
+
+
+def estimate(stage, preset, seed: int, cache: Path, first: np.ndarray | None = None) -> tuple[float, float | None]:
+    """(FLIP between the build's render, `first` when given, and the same still at another seed, unscaled;
+    seconds the renders took, or None when cached).  Only the number is cached: it is all a rerun needs."""
+    import json
+
+    from pipeline.cache import RENDER_SOURCES, code_digest, combine, stage_digest
+    from pipeline.compare import flip_linear
+    from pipeline.render import render_stage
+
+    r = preset
+    key = combine("clean-est", stage_digest(stage), code_digest(RENDER_SOURCES), r.width, r.height, r.spp,
+                  r.aov_spp, r.max_depth, r.denoise, seed, EST_SEED_OFFSET)
+    path = cache / f"{key}.json"
+    if path.is_file():
+        return json.loads(path.read_text())["flip"], None
+    t0 = time.perf_counter()
+    if first is None:
+        first = render_stage(stage, preset, seed=seed).color
+    other = render_stage(stage, preset, seed=(seed + EST_SEED_OFFSET) % 2**31).color
+    seconds = time.perf_counter() - t0
+    f = flip_linear(first, other)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps({"flip": f}))
+    os.replace(tmp, path)
+    return f, seconds
+
+
+def row_text(name: str, kind: str, spp: int, f: float, e: float | None, cost: str, secs: float | None) -> str:
+    """One printed row: still, integrator, spp, FLIP (or estimate), [unscaled estimate, ratio], seconds, cost."""
+    extra = f" {e:7.4f} {f / e:8.2f}" if e is not None else ""
+    mark = "  NOT CLEAN" if f > CLEAN else ""
+    return (f"{name:44s} {kind:>10s} {spp:4d} {f:7.4f}{extra} {'-' if secs is None else f'{secs:.1f}':>9s}  "
+            f"{cost}{mark}")
 
 
 def steps_of(selectors: list[tuple[str, int | None]]) -> list[tuple[str, int]]:
@@ -82,6 +135,17 @@ def main(argv=None) -> int:
     p.add_argument("--ref-spp", type=int, default=1024, help="reference samples per pixel (default 1024)")
     p.add_argument("--jobs-of", metavar="K/N", help="only every N-th step starting at the K-th (1-based): "
                    "split a long run over sessions or machines; the cache joins them")
+    how = p.add_mutually_exclusive_group()
+    how.add_argument("--estimate", action="store_true", help="no references: FLIP estimated from a second "
+                     f"render at another seed (x{EST_SCALE}; see above)")
+    how.add_argument("--check-estimate", action="store_true", help="with references, print the unscaled "
+                     "estimate and FLIP / estimate beside each FLIP (to re-measure EST_SCALE)")
+    p.add_argument("--find-budget", action="store_true", help="for a still that is not clean, try the next "
+                   "counts of --ladder until one is; print each figure's budget")
+    p.add_argument("--lower", action="store_true", help="with --find-budget, also try the lower counts of "
+                   "--ladder for a still that is clean, so a figure's budget can fall")
+    p.add_argument("--ladder", default=",".join(map(str, LADDER)),
+                   help=f"--find-budget's sample counts (default {','.join(map(str, LADDER))})")
     args = p.parse_args(argv)
 
     from pipeline.compare import flip_linear
@@ -112,6 +176,12 @@ def main(argv=None) -> int:
         presets[0].override(spp=args.ref_spp)
     except ValueError as e:
         p.error(f"--ref-spp: {e}")
+    try:
+        ladder = sorted({int(x) for x in args.ladder.split(",")})
+        for n in ladder:
+            presets[0].override(spp=n)
+    except ValueError as e:
+        p.error(f"--ladder: comma-separated sample counts, e.g. 16,36,64: {e}")
     selectors = []
     for item in args.figure or []:
         fig, hash_, step = item.partition("#")
@@ -126,33 +196,73 @@ def main(argv=None) -> int:
         todo = todo[int(m[1]) - 1::int(m[2])]
 
     reg = discover(lazy=True)
-    print(f"load average {os.getloadavg()[0]:.1f}; {len(todo)} still(s); reference {args.ref_spp} spp + OIDN; "
-          f"clean = FLIP <= {CLEAN}", flush=True)
-    results = {}
+    scored_by = ("a second render at another seed (estimate)" if args.estimate
+                 else f"reference {args.ref_spp} spp + OIDN")
+    print(f"load average {os.getloadavg()[0]:.1f}; {len(todo)} still(s); {scored_by}; clean = FLIP <= {CLEAN}",
+          flush=True)
+    ref_cache = paths().figures / ".bench-cache" / "clean"
+    est_cache = paths().figures / ".bench-cache" / "estimate"
+    for c in (ref_cache, est_cache):
+        c.mkdir(parents=True, exist_ok=True)
+
+    def score(stage, base, trial, seed) -> tuple[float, float | None, str, float | None]:
+        """(FLIP or its estimate, the estimate beside a FLIP with --check-estimate, what the reference or
+        estimate cost, the build render's seconds or None when nothing was rendered) of one still at `trial`."""
+        if args.estimate:
+            e, s = estimate(stage, trial, seed, est_cache)
+            return EST_SCALE * e, None, "cached" if s is None else f"{s:.0f} s (2 renders)", None
+        res = render_stage(stage, trial, seed=seed)
+        ref, ref_s = reference(stage, base, seed, args.ref_spp, ref_cache)
+        e = estimate(stage, trial, seed, est_cache, first=res.color)[0] if args.check_estimate else None
+        return (flip_linear(ref, res.color), e, "cached" if ref_s is None else f"{ref_s:.0f} s",
+                res.timings["total"])
+
+    results, budgets = {}, {}
     for preset in presets:
-        cache = paths().figures / ".bench-cache" / "clean"
-        cache.mkdir(parents=True, exist_ok=True)
         print(f"\n{preset.key} ({preset.width}x{preset.height})")
-        print(f"{'figure#step':44s} {'kind':>10s} {'spp':>4s} {'FLIP':>7s} {'render s':>9s}  ref")
-        rows = []
+        extra = f" {'est':>7s} {'FLIP/est':>8s}" if args.check_estimate else ""
+        print(f"{'figure#step':44s} {'kind':>10s} {'spp':>4s} {'FLIP':>7s}{extra} {'render s':>9s}  "
+              f"{'estimate' if args.estimate else 'ref'}")
+        rows, need = [], {}
         t_run = time.perf_counter()
         for i, (fid, k) in enumerate(todo):
             spec = reg.figures[fid]
             stage = spec.stage(k)
             seed = seed_of(fid, k)
-            res = render_stage(stage, spec.still_preset(preset), seed=seed)
-            ref, ref_s = reference(stage, preset, seed, args.ref_spp, cache)
-            f = flip_linear(ref, res.color)
+            trial = spec.still_preset(preset)
             kind = path_integrator(preset, stage)["type"]
-            spp = res.preset.spp
-            rows.append((f"{fid}#{k + 1}", kind, spp, f, res.timings["total"]))
-            mark = "  NOT CLEAN" if f > CLEAN else ""
-            left = (time.perf_counter() - t_run) / (i + 1) * (len(todo) - i - 1)
-            print(f"{fid + '#' + str(k + 1):44s} {kind:>10s} {spp:4d} {f:7.4f} {res.timings['total']:9.1f}  "
-                  f"{'cached' if ref_s is None else f'{ref_s:.0f} s'}{mark}   [{i + 1}/{len(todo)}, "
-                  f"~{left / 60:.0f} min left]", flush=True)
+            name = f"{fid}#{k + 1}"
+            f, e, cost, secs = score(stage, preset, trial, seed)
+            rows.append((name, kind, trial.spp, f, secs, e))
+
+            def show(spp, f, e, cost, secs, name=name, kind=kind, i=i, t_run=t_run):
+                left = (time.perf_counter() - t_run) / (i + 1) * (len(todo) - i - 1)
+                print(f"{row_text(name, kind, spp, f, e, cost, secs)}   [{i + 1}/{len(todo)}, "
+                      f"~{left / 60:.0f} min left]", flush=True)
+
+            show(trial.spp, f, e, cost, secs)
+            needed = trial.spp  # None: not clean anywhere on the ladder
+            if args.find_budget and f > CLEAN:
+                needed = None
+                for n in (n for n in ladder if n > trial.spp):  # up until clean
+                    f, e, cost, secs = score(stage, preset, preset.override(spp=n), seed)
+                    show(n, f, e, cost, secs)
+                    if f <= CLEAN:
+                        needed = n
+                        break
+            elif args.find_budget and args.lower:
+                for n in sorted((n for n in ladder if n < trial.spp), reverse=True):  # down while clean
+                    f, e, cost, secs = score(stage, preset, preset.override(spp=n), seed)
+                    show(n, f, e, cost, secs)
+                    if f > CLEAN:
+                        break
+                    needed = n
+            # a figure's budget: the largest count its stills need; None once one is not clean on the ladder
+            need[fid] = None if needed is None or need.get(fid, 0) is None else max(need.get(fid, 0), needed)
         results[preset.key] = rows
-    print("\nsummary (mean FLIP against the converged reference; clean <= 0.02)")
+        budgets[preset.key] = (preset, need)
+    print(f"\nsummary (mean FLIP {'estimated' if args.estimate else 'against the converged reference'}, at each "
+          f"still's own budget; clean <= {CLEAN})")
     print(f"{'preset':24s} {'stills':>6s} {'not clean':>9s} {'median':>7s} {'worst':>7s}  worst still")
     for key, rows in results.items():
         fl = np.array([r[3] for r in rows])
@@ -168,6 +278,24 @@ def main(argv=None) -> int:
         for fid, row in sorted(per_figure.items(), key=lambda kv: -kv[1][3]):
             mark = "  NOT CLEAN" if row[3] > CLEAN else ""
             print(f"{fid:36s} #{row[0].rpartition('#')[2]:<3s} {row[2]:4d} spp {row[3]:7.4f}{mark}")
+    if args.check_estimate:
+        print(f"\nFLIP / unscaled estimate (EST_SCALE, {EST_SCALE}, should be at least the largest, so that "
+              "estimates err high)")
+        for key, rows in results.items():
+            q = np.array([r[3] / r[5] for r in rows])
+            print(f"{key:24s} {len(q):3d} stills: min {q.min():.3f}  median {np.median(q):.3f}  max {q.max():.3f}")
+    if args.find_budget:
+        for key, (preset, need) in budgets.items():
+            print(f"\n{key}: each figure's budget (the smallest count of {ladder} at which all its stills checked "
+                  "are clean)")
+            for fid, n in sorted(need.items()):
+                now = reg.figures[fid].still_preset(preset).spp
+                if n is None:
+                    print(f"{fid:36s} not clean at any count up to {ladder[-1]}")
+                elif n != now:
+                    print(f"{fid:36s} samples={{{preset.name!r}: {n}}}   (now {now})")
+            kept = sum(1 for fid, n in need.items() if n == reg.figures[fid].still_preset(preset).spp)
+            print(f"{kept} of {len(need)} figure(s) keep their budget")
     return 0
 
 
