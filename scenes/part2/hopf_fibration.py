@@ -135,7 +135,7 @@ CAMERA = _camera()
 # Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0317 at ci, above the bar of 0.02
 # (bench/bench_clean.py; README, Time to a clean slide).
 @figure("part2/hopf_fibration", title="The Hopf fibration: circles of frames over S², linked", steps=STEPS,
-        samples={"draft": 64, "final": 36})
+        samples={"draft": 64, "final": 64})
 def hopf_fibration(step):
     p, which = base_points(step)
     _, x = fibres(step)

@@ -123,7 +123,7 @@ def appeared(t: float) -> np.ndarray:
 # (bench/bench_clean.py; README, Time to a clean slide).
 @figure("part2/hopf_fibration_motion", title="Hopf fibres appear as p sweeps circles of latitude",
         steps=len(STILLS), frames=FRAMES, fps=30,
-        samples={"draft": 64, "final": 36})
+        samples={"draft": 64, "final": 64})
 def hopf_fibration_motion(step=None, *, t=None):
     return motion_frame(_stage, STILLS, step, t)
 

@@ -37,7 +37,7 @@ def split():
     return along, X - along
 
 
-@figure("part4/reflection", title="Reflection: the mirror ⊥ n sends x to −n x n")
+@figure("part4/reflection", title="Reflection: the mirror ⊥ n sends x to −n x n", samples={"draft": 25})
 def reflection():
     r = reflected()
     along, foot = split()

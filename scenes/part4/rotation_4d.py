@@ -186,7 +186,8 @@ CAPTIONS = (
 )
 
 
-@figure("part4/rotation_4d", title="4D rotations x ↦ p x q̄: a left and a right unit quaternion", steps=STEPS)
+@figure("part4/rotation_4d", title="4D rotations x ↦ p x q̄: a left and a right unit quaternion", steps=STEPS,
+        samples={"draft": 25})
 def rotation_4d(step):
     objects, labels = dials(step)
     return Stage(objects=shapes(step) + objects, labels=legend() + labels, camera=camera(), caption=CAPTIONS[step])
