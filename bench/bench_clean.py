@@ -84,6 +84,7 @@ def estimate(stage, preset, seed: int, cache: Path, first: np.ndarray | None = N
 
     from pipeline.cache import RENDER_SOURCES, code_digest, combine, stage_digest
     from pipeline.compare import flip_linear
+    from pipeline.files import atomic_write_text
     from pipeline.render import render_stage
 
     r = preset
@@ -98,9 +99,7 @@ def estimate(stage, preset, seed: int, cache: Path, first: np.ndarray | None = N
     other = render_stage(stage, preset, seed=(seed + EST_SEED_OFFSET) % 2**31).color
     seconds = time.perf_counter() - t0
     f = flip_linear(first, other)
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps({"flip": f}))
-    os.replace(tmp, path)
+    atomic_write_text(path, json.dumps({"flip": f}))  # whole or absent, like a reference
     return f, seconds
 
 
