@@ -12,7 +12,10 @@ What `seethrough` does differently, at each hit of a mask wall with null transmi
 
 * **Pass.** With probability τ the path passes straight through, with weight 1. This is not a path
   vertex: no light sample is taken, and it does not count towards `max_depth`. At most `max_walls`
-  crossings are allowed per path, 16 by default.
+  crossings are allowed per path, 16 by default.  The passes run in a small loop of their own
+  (``pass_loop``, default true), so the surface body runs once a vertex and not once a wall; a pass
+  draws the sample dimensions a surface iteration would, and the image is bit for bit the same as
+  with one iteration a wall (``pass_loop`` false; tests/render/test_integrator.py).
 * **Surface event.** Otherwise the vertex is a surface event of the mask's nested BSDF: the mask's
   eval and pdf are divided by its opacity, and its sample is drawn from the nested BSDF.
 * **Shadow rays** pass every wall and multiply its τ into their transmission (up to `max_walls`); an
@@ -67,6 +70,7 @@ def register() -> None:
             self.max_walls = int(props.get("max_walls", 16))
             self.sky_probes = int(props.get("sky_probes", 0))
             self.walls = bool(props.get("walls", True))  # False: no mask in the scene, plain shadow rays
+            self.pass_loop = bool(props.get("pass_loop", True))
             if props.get("hide_emitters", False):
                 raise ValueError("seethrough: hide_emitters is not supported (the studio shows its emitters)")
             if self.max_depth < 1 or self.rr_depth < 1 or self.max_walls < 0 or self.sky_probes < 0:
@@ -136,6 +140,26 @@ def register() -> None:
                 bsdf = si.bsdf(ray)
                 tau = self._tau(si, bsdf)
                 passing = active & si.is_valid() & (walls < self.max_walls) & (sampler.next_1d() < tau)
+                if self.pass_loop:
+                    # Pass the walls in a small loop of their own: the surface body below runs once per
+                    # path vertex, not once per wall.  A pass draws the dimensions a surface iteration would
+                    # (light, BSDF, probes, roulette), so every lane's sample sequence, and
+                    # so the image, is the same as with one iteration per wall.
+                    while dr.hint(passing, max_iterations=-1, label="seethrough walls"):
+                        sampler.next_2d(passing)  # light
+                        sampler.next_1d(passing)  # BSDF
+                        sampler.next_2d(passing)
+                        for _ in range(self.sky_probes):
+                            sampler.next_1d(passing)
+                            sampler.next_2d(passing)
+                        sampler.next_1d(passing)  # roulette
+                        ray[passing] = si.spawn_ray(ray.d)
+                        walls[passing] += 1
+                        si[passing] = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=(depth == 0),
+                                                          active=passing)
+                        bsdf[passing] = si.bsdf(ray)
+                        tau[passing] = self._tau(si, bsdf)
+                        passing &= si.is_valid() & (walls < self.max_walls) & (sampler.next_1d(passing) < tau)
                 surface = active & ~passing
                 scale = dr.rcp(dr.maximum(1.0 - tau, 1e-6))  # surface event: the nested BSDF
 

@@ -149,3 +149,20 @@ def test_seethrough_refuses_negative_sky_probes(pr):
     register()
     with pytest.raises(Exception, match="sky_probes"):
         mi.load_dict({"type": "seethrough", "sky_probes": -1})
+
+
+@pytest.mark.parametrize("sky_probes", [0, 2])
+def test_the_wall_loop_draws_the_samples_one_iteration_a_wall_would(pr, sky_probes):
+    """`seethrough` passes walls in a loop of their own (`pass_loop`, the default) that draws the sample
+    dimensions a full iteration per wall draws: the shell stage's pixels are bit for bit those of one
+    iteration a wall.  A pass that drew one dimension fewer (or skipped the probes') shifts every later
+    sample of the path and changes the image."""
+    import mitsuba as mi
+
+    preset = get_preset("ci").override(width=64, height=36)
+    scene = _studio(mi, shell_scene(), preset)
+    base = {"type": "seethrough", "max_depth": preset.max_depth, "sky_probes": sky_probes}
+    looped = _render(mi, scene, base, 16, seed=9)
+    per_wall = _render(mi, scene, {**base, "pass_loop": False}, 16, seed=9)
+    assert np.array_equal(looped, per_wall)
+    assert looped.std() > 0.01  # a real image, not a blank
