@@ -77,10 +77,10 @@ def _camera(azimuth=-88.0, elevation=14.0):
 STILL_CAMERA = _camera(azimuth=-58.0, elevation=12.0)
 
 
-# Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0272 at ci, above the bar of 0.02
-# (bench/bench_clean.py; README, Time to a clean slide).
+# Sample budget: at draft its noisiest still is clean at 25 spp (mean FLIP 0.0189 estimated) and not at 16
+# (0.0215): bench/bench_clean.py --estimate --find-budget --lower; README, Time to a clean slide.
 @figure("part2/rotation_line", title="θ from 0 to 4π about n̂: a line through both balls", steps=STEPS,
-        samples={"draft": 36})
+        samples={"draft": 25})
 def rotation_line(step):
     theta = ANGLES[step]
     q = quaternion.from_axis_angle(AXIS, theta)

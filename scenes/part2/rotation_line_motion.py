@@ -61,11 +61,11 @@ def current_sign(theta: float) -> float:
 STILLS = (0.25, 0.75)  # the stills: θ = π (the first crossing) and 3π
 
 
-# Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0273 at ci, above the bar of 0.02
-# (bench/bench_clean.py; README, Time to a clean slide).
+# Sample budget: at draft its noisiest still is clean at 25 spp (mean FLIP 0.0187 estimated) and not at 16
+# (0.0209): bench/bench_clean.py --estimate --find-budget --lower; README, Time to a clean slide.
 @figure("part2/rotation_line_motion", title="θ from 0 to 4π: the frame turns, its point crosses both balls",
         steps=2, frames=FRAMES, fps=30,
-        samples={"draft": 36})
+        samples={"draft": 25})
 def rotation_line_motion(step=None, *, t=None):
     return motion_frame(_stage, STILLS, step, t)
 

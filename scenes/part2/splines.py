@@ -157,10 +157,10 @@ def _speed_step():
                  caption="speed: even beads move steadily; lerp's bunch at the keys, slerp's jump there")
 
 
-# Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0270 at ci, above the bar of 0.02
-# (bench/bench_clean.py; README, Time to a clean slide).
+# Sample budget: at draft its noisiest still is clean at 25 spp (mean FLIP 0.0184 estimated) and not at 16
+# (0.0203): bench/bench_clean.py --estimate --find-budget --lower; README, Time to a clean slide.
 @figure("part2/splines", title="Splines on S³: one set of keys, five interpolations", steps=2,
-        samples={"draft": 36})
+        samples={"draft": 25})
 def spline_figure(step):
     return _ball_step() if step == 0 else _speed_step()
 

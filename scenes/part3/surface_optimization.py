@@ -84,10 +84,10 @@ def map_points(q) -> np.ndarray:
     return ball_points(q.reshape(-1, 4), BALL_AT, BALL).reshape(q.shape[:-1] + (3,))
 
 
-# Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0284 at ci, above the bar of 0.02
-# (bench/bench_clean.py; README, Time to a clean slide).
+# Sample budget: at draft its noisiest still is clean at 25 spp (mean FLIP 0.0196 estimated) and not at 16
+# (0.0213): bench/bench_clean.py --estimate --find-budget --lower; README, Time to a clean slide.
 @figure("part3/surface_optimization", title="Framing a surface patch: the least-energy frames", steps=STEPS,
-        samples={"draft": 36})
+        samples={"draft": 25})
 def surface_optimization(step):
     o = solved()
     q, fr = shown(step)

@@ -72,10 +72,10 @@ def jump():
     return a, (b if b @ ai >= 0 else -b), ai
 
 
-# Sample budget: at 16 spp its noisiest still scored mean FLIP 0.0276 at ci, above the bar of 0.02
-# (bench/bench_clean.py; README, Time to a clean slide).
+# Sample budget: at draft its noisiest still is clean at 25 spp (mean FLIP 0.0187 estimated) and not at 16
+# (0.0207): bench/bench_clean.py --estimate --find-budget --lower; README, Time to a clean slide.
 @figure("part3/three_framings", title="One curve, three framings, three quaternion curves",
-        samples={"draft": 36})
+        samples={"draft": 25})
 def three_framings():
     f, flip = framings()
     pts = CURVE(T_SAMPLES)

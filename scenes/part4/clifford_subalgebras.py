@@ -110,10 +110,10 @@ def _right():
     return objects, labels
 
 
-# Sample budget: at draft and 16 spp its still scored mean FLIP 0.0200 (just above the bar of 0.02;
-# 0.0255 at ci) against a 256 spp reference (bench/bench_clean.py; README, Time to a clean slide).
+# Sample budget: at draft its noisiest still is clean at 25 spp (mean FLIP 0.0187 estimated) and not at 16
+# (0.0211): bench/bench_clean.py --estimate --find-budget --lower; README, Time to a clean slide.
 @figure("part4/clifford_subalgebras", title="Even subalgebras: ℂ inside Cl(2), ℍ inside Cl(3)",
-        samples={"draft": 36})
+        samples={"draft": 25})
 def clifford_subalgebras():
     left_objects, left_labels = _left()
     right_objects, right_labels = _right()
