@@ -126,7 +126,10 @@ def _number(x):
     return "0" if abs(x) < 5e-3 else f"{x:.2f}".replace("-", "−")
 
 
-@figure("part1/belt_trick", title="The belt trick: a 4π twist undoes, a 2π twist stays", steps=STEPS)
+# Sample budget: at final (1920x1080) its noisiest still is clean at 8 spp (mean FLIP 0.0195 estimated;
+# 0.0157 at 16): bench/bench_clean.py --estimate --spp 8; README, Time to a clean slide.
+@figure("part1/belt_trick", title="The belt trick: a 4π twist undoes, a 2π twist stays", steps=STEPS,
+        samples={"final": 8})
 def belt_trick(step):
     objects, labels = [], []
     wr = writhe(step)

@@ -48,7 +48,10 @@ def panels():
     ]
 
 
-@figure("part1/composition", title="Composition: R(q₂) R(q₁) = R(q₂ q₁)")
+# Sample budget: at final (1920x1080) its noisiest still is clean at 8 spp (mean FLIP 0.0187 estimated;
+# 0.0153 at 16): bench/bench_clean.py --estimate --spp 8; README, Time to a clean slide.
+@figure("part1/composition", title="Composition: R(q₂) R(q₁) = R(q₂ q₁)",
+        samples={"final": 8})
 def composition():
     objects, labels = [], []
     heads = (r"$q_1$: $\theta_1=60^\circ$ about $\hat{\mathbf{x}}$",

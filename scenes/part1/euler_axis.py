@@ -46,6 +46,9 @@ def _stage(step):
 _steady = with_steady_camera(_stage, STEPS, CAMERA)
 
 
-@figure("part1/euler_axis", title="Euler's theorem: one fixed axis n̂, one angle θ", steps=STEPS)
+# Sample budget: at final (1920x1080) its noisiest still is clean at 8 spp (mean FLIP 0.0173 estimated;
+# 0.0136 at 16): bench/bench_clean.py --estimate --spp 8; README, Time to a clean slide.
+@figure("part1/euler_axis", title="Euler's theorem: one fixed axis n̂, one angle θ", steps=STEPS,
+        samples={"final": 8})
 def euler_axis(step):
     return _steady(step)

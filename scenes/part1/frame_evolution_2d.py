@@ -90,6 +90,9 @@ def _stage(step):
 _steady = with_steady_camera(_stage, STEPS, top_camera(target=(0.3, 0, 0)))
 
 
-@figure("part1/frame_evolution_2d", title="Frame evolution: (a, b)' = (κ/2)(−b, a)", steps=STEPS)
+# Sample budget: at final (1920x1080) its noisiest still is clean at 8 spp (mean FLIP 0.0162 estimated;
+# 0.0138 at 16): bench/bench_clean.py --estimate --spp 8; README, Time to a clean slide.
+@figure("part1/frame_evolution_2d", title="Frame evolution: (a, b)' = (κ/2)(−b, a)", steps=STEPS,
+        samples={"final": 8})
 def frame_evolution_2d(step):
     return _steady(step)

@@ -37,6 +37,9 @@ def _stage(step):
 _steady = with_steady_camera(_stage, 3, top_camera(target=(0, 0, 0)))
 
 
-@figure("part1/frames_2d", title="Frames in 2D: T and N move continuously along the curve", steps=3)
+# Sample budget: at final (1920x1080) its noisiest still is clean at 8 spp (mean FLIP 0.0129 estimated;
+# 0.0110 at 16): bench/bench_clean.py --estimate --spp 8; README, Time to a clean slide.
+@figure("part1/frames_2d", title="Frames in 2D: T and N move continuously along the curve", steps=3,
+        samples={"final": 8})
 def frames_2d(step):
     return _steady(step)

@@ -42,7 +42,10 @@ def doubled_angles():
     return 2 * angles
 
 
-@figure("part1/half_angle", title="Half-angle transform: (a, b) and (−a, −b) are the same frame")
+# Sample budget: at final (1920x1080) its noisiest still is clean at 8 spp (mean FLIP 0.0185 estimated;
+# 0.0156 at 16): bench/bench_clean.py --estimate --spp 8; README, Time to a clean slide.
+@figure("part1/half_angle", title="Half-angle transform: (a, b) and (−a, −b) are the same frame",
+        samples={"final": 8})
 def half_angle():
     ab, minus_ab = half_angle_points()
     frame = complex2d.frame_matrix(ab)

@@ -19,7 +19,10 @@ def frame():
     return quaternion.to_matrix(quaternion.from_axis_angle(AXIS, THETA))
 
 
-@figure("part1/identity_frame", title="Choose the identity; every frame is one rotation about n̂ away")
+# Sample budget: at final (1920x1080) its noisiest still is clean at 8 spp (mean FLIP 0.0173 estimated;
+# 0.0137 at 16): bench/bench_clean.py --estimate --spp 8; README, Time to a clean slide.
+@figure("part1/identity_frame", title="Choose the identity; every frame is one rotation about n̂ away",
+        samples={"final": 8})
 def identity_frame():
     m = frame()
     start = np.cross(AXIS, [1.0, 0.0, 0.0])

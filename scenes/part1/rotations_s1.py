@@ -62,6 +62,9 @@ def _stage(step):
 _steady = with_steady_camera(_stage, STEPS, CAMERA)
 
 
-@figure("part1/rotations_s1", title="2D rotations are complex multiplication on S¹", steps=STEPS)
+# Sample budget: at final (1920x1080) its noisiest still is clean at 8 spp (mean FLIP 0.0179 estimated;
+# 0.0147 at 16): bench/bench_clean.py --estimate --spp 8; README, Time to a clean slide.
+@figure("part1/rotations_s1", title="2D rotations are complex multiplication on S¹", steps=STEPS,
+        samples={"final": 8})
 def rotations_s1(step):
     return _steady(step)

@@ -67,7 +67,10 @@ def _camera():
 CAMERA = _camera()
 
 
-@figure("part2/other_projections", title="Stereographic and gnomonic projections of S³")
+# Sample budget: at final (1920x1080) its noisiest still is clean at 8 spp (mean FLIP 0.0186 estimated;
+# 0.0152 at 16): bench/bench_clean.py --estimate --spp 8; README, Time to a clean slide.
+@figure("part2/other_projections", title="Stereographic and gnomonic projections of S³",
+        samples={"final": 8})
 def other_projections():
     _, q_line = rotation_line()
     arc = slerp_arc()

@@ -109,8 +109,11 @@ def camera() -> Camera:
     return Camera.looking_at(target=(0, 0, 0), azimuth=AZIMUTH, elevation=ELEVATION, frame=np.concatenate(pts))
 
 
+# Sample budget: at final (1920x1080) its noisiest still is clean at 8 spp (mean FLIP 0.0145 estimated;
+# 0.0119 at 16): bench/bench_clean.py --estimate --spp 8; README, Time to a clean slide.
 @figure("part3/frame_evolution", title="Frame evolution: curves grown from their curvature and torsion",
-        steps=STEPS)
+        steps=STEPS,
+        samples={"final": 8})
 def frame_evolution(step):
     pts, fr = placed(step)
     shown = triad_samples(fr)

@@ -132,8 +132,11 @@ def camera():
     return Camera.looking_at(**view, frame=np.concatenate(pts))
 
 
+# Sample budget: at final (1920x1080) its noisiest still is clean at 8 spp (mean FLIP 0.0186 estimated;
+# 0.0151 at 16): bench/bench_clean.py --estimate --spp 8; README, Time to a clean slide.
 @figure("part3/frenet_vs_parallel", title="Frenet frames flip at an inflection; parallel transport does not",
-        steps=STEPS)
+        steps=STEPS,
+        samples={"final": 8})
 def frenet_vs_parallel(step):
     back, front, fr, pt, i0 = placed(step)
     samples = arrow_samples(len(back))

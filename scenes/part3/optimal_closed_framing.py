@@ -108,8 +108,11 @@ def camera() -> Camera:
     return Camera.looking_at(target=(0, 0, 0), azimuth=AZIMUTH, elevation=ELEVATION, frame=pts)
 
 
+# Sample budget: at final (1920x1080) its noisiest still is clean at 8 spp (mean FLIP 0.0148 estimated;
+# 0.0121 at 16): bench/bench_clean.py --estimate --spp 8; README, Time to a clean slide.
 @figure("part3/optimal_closed_framing", title="Closing the frames of a closed curve: the two optimal twists",
-        steps=STEPS)
+        steps=STEPS,
+        samples={"final": 8})
 def optimal_closed_framing(step):
     o = framing()
     material, q, cls = shown(step)

@@ -56,7 +56,10 @@ def latitude_image(i):
     return GRID.q[i]
 
 
-@figure("part3/sphere_framing", title="Framing the sphere: geodesic reference frames and their quaternion map")
+# Sample budget: at final (1920x1080) its noisiest still is clean at 8 spp (mean FLIP 0.0135 estimated;
+# 0.0111 at 16): bench/bench_clean.py --estimate --spp 8; README, Time to a clean slide.
+@figure("part3/sphere_framing", title="Framing the sphere: geodesic reference frames and their quaternion map",
+        samples={"final": 8})
 def sphere_framing():
     th = GRID.u
     objects = [sphere(SPHERE_AT, 1.0, material=SURFACE)]

@@ -28,7 +28,10 @@ def tantrix():
     return KNOT.tangent(T)
 
 
-@figure("part3/tantrix", title="The tantrix: the unit tangent T(s) traced on the sphere S²")
+# Sample budget: at final (1920x1080) its noisiest still is clean at 8 spp (mean FLIP 0.0106 estimated;
+# 0.0088 at 16): bench/bench_clean.py --estimate --spp 8; README, Time to a clean slide.
+@figure("part3/tantrix", title="The tantrix: the unit tangent T(s) traced on the sphere S²",
+        samples={"final": 8})
 def tantrix_figure():
     x0 = KNOT_AT + KNOT(S0)
     t0 = KNOT.tangent(S0)

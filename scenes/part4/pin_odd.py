@@ -67,7 +67,10 @@ def _circle(column, row, material):
                         material=material)
 
 
-@figure("part4/pin_odd", title="Pin(2) → O(2): two components, each covered twice")
+# Sample budget: at final (1920x1080) its noisiest still is clean at 8 spp (mean FLIP 0.0109 estimated;
+# 0.0090 at 16): bench/bench_clean.py --estimate --spp 8; README, Time to a clean slide.
+@figure("part4/pin_odd", title="Pin(2) → O(2): two components, each covered twice",
+        samples={"final": 8})
 def pin_odd():
     (r, mr), (n, mn) = pin_points()
     M_r, _, M_n, _ = images()
