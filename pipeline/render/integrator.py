@@ -120,6 +120,14 @@ def register() -> None:
                 ray[alive] = onward
             return dr.select(crossed <= self.max_walls, trans, 0.0)
 
+        def _emission(self, scene, si, prev_si, prev_pdf, prev_delta, depth, active):
+            """Radiance emitted towards the path at si, MIS-weighted against the light sample taken at
+            prev_si.  The sky seen from the first surface is averaged with that vertex's sky probes."""
+            ds = mi.DirectionSample3f(scene, si=si, ref=prev_si)
+            em_pdf = scene.pdf_emitter_direction(prev_si, ds, active & ~prev_delta)
+            sky_share = dr.select(~si.is_valid() & (depth == 1), 1.0 / (1 + self.sky_probes), 1.0)
+            return sky_share * _mis(prev_pdf, em_pdf) * ds.emitter.eval(si, active)
+
         @dr.syntax
         def sample(self, scene, sampler, ray, medium=None, active=True):
             ctx = mi.BSDFContext()
@@ -137,6 +145,9 @@ def register() -> None:
 
             while dr.hint(active, max_iterations=-1, label="seethrough"):
                 si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=(depth == 0))
+                # Emission where the path arrives, a wall it will pass included (the studio's key light is
+                # one: a null BSDF, so it does not hide the sky; MIS against the last vertex's light sample).
+                L[active] += beta * self._emission(scene, si, prev_si, prev_pdf, prev_delta, depth, active)
                 bsdf = si.bsdf(ray)
                 tau = self._tau(si, bsdf)
                 passing = active & si.is_valid() & (walls < self.max_walls) & (sampler.next_1d() < tau)
@@ -157,18 +168,13 @@ def register() -> None:
                         walls[passing] += 1
                         si[passing] = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=(depth == 0),
                                                           active=passing)
+                        L[passing] += beta * self._emission(scene, si, prev_si, prev_pdf, prev_delta, depth, passing)
                         bsdf[passing] = si.bsdf(ray)
                         tau[passing] = self._tau(si, bsdf)
                         passing &= si.is_valid() & (walls < self.max_walls) & (sampler.next_1d(passing) < tau)
                 surface = active & ~passing
                 scale = dr.rcp(dr.maximum(1.0 - tau, 1e-6))  # surface event: the nested BSDF
 
-                # Emission where the path arrives (MIS against the light sample of the last vertex).  The
-                # sky seen from the first surface is averaged with that vertex's sky probes (below).
-                ds = mi.DirectionSample3f(scene, si=si, ref=prev_si)
-                em_pdf = scene.pdf_emitter_direction(prev_si, ds, ~prev_delta)
-                sky_share = dr.select(~si.is_valid() & (depth == 1), 1.0 / (1 + self.sky_probes), 1.0)
-                L[surface] += sky_share * beta * _mis(prev_pdf, em_pdf) * ds.emitter.eval(si, surface)
 
                 go = surface & (depth + 1 < self.max_depth) & si.is_valid()
 

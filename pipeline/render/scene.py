@@ -333,6 +333,10 @@ def studio_dict(stage: Stage, camera: Camera, preset: Preset) -> dict:
             "to_world": T().look_at(origin=key["position"].tolist(), target=key["target"].tolist(),
                                     up=[0.0, 0.0, 1.0]) @ T().scale([key["side"] / 2, key["side"] / 2, 1.0]),
             "emitter": {"type": "area", "radiance": {"type": "rgb", "value": [key["radiance"]] * 3}},
+            # The soft box lights the set but is not part of it: rays pass through (null BSDF) and see
+            # the sky behind it.  As an opaque board its grey back hid up to 4% of the sky from the floor
+            # near it, and that hit-or-miss was most of the open floor's noise (README, Where the samples go).
+            "bsdf": {"type": "null"},
         },
     }
     if studio["floor"] is not None:

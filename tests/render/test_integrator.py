@@ -166,3 +166,29 @@ def test_the_wall_loop_draws_the_samples_one_iteration_a_wall_would(pr, sky_prob
     per_wall = _render(mi, scene, {**base, "pass_loop": False}, 16, seed=9)
     assert np.array_equal(looped, per_wall)
     assert looped.std() > 0.01  # a real image, not a blank
+
+
+def test_a_light_rays_pass_through_is_still_seen_by_bsdf_samples(pr):
+    """The studio's key is an area light with a null BSDF, so it does not hide the sky (scene.py).  Paths
+    pass it like a wall, and the pass must still collect its emission: a mirror (delta BSDF, no light
+    sample possible) shows such a light only through that.  `seethrough` gives volpath's image; without
+    the emission at a pass the mirror is black."""
+    import mitsuba as mi
+
+    T = mi.ScalarTransform4f
+    scene = mi.load_dict({
+        "type": "scene",
+        "sensor": {"type": "perspective", "fov": 30,
+                   "to_world": T().look_at(origin=[0, -4, 2], target=[0, 0, 0], up=[0, 0, 1]),
+                   "film": {"type": "hdrfilm", "width": 32, "height": 32, "rfilter": {"type": "box"}},
+                   "sampler": {"type": "independent", "sample_count": 16}},
+        "mirror": {"type": "rectangle", "to_world": T().scale(3.0), "bsdf": {"type": "conductor"}},
+        "light": {"type": "rectangle", "to_world": T().look_at(origin=[0, 4, 2], target=[0, 0, 0], up=[0, 0, 1]),
+                  "emitter": {"type": "area", "radiance": {"type": "rgb", "value": 5.0}}, "bsdf": {"type": "null"}},
+        "shell": {"type": "sphere", "center": [2.5, 0, 0.5], "radius": 0.3,
+                  "bsdf": {"type": "mask", "opacity": 0.5, "bsdf": {"type": "diffuse"}}},
+    })
+    ours = _render(mi, scene, {"type": "seethrough", "max_depth": 8}, spp=64, seed=1)
+    ref = _render(mi, scene, {"type": "volpath", "max_depth": 8}, spp=64, seed=2)
+    assert ref.mean() > 0.2  # the light is seen in the mirror
+    assert ours.mean() == pytest.approx(ref.mean(), rel=0.03)

@@ -138,3 +138,29 @@ def test_floor_arrays_are_shared_read_only_between_equal_studios():
             a[0] = 0
     other = floor_arrays(c, 2.0 * r, -1.0, key_light(CAM, c, 2.0 * r))
     assert other[0] is not first[0] and other[0].max() > first[0].max()
+
+
+def test_the_key_light_lights_the_set_but_does_not_hide_the_sky(pr):
+    """The soft box is an area light with a null BSDF: a ray that meets it, from the front or from behind,
+    passes (null transmission 1) instead of stopping on a grey board.  As a board its back hid up to 4%
+    of the sky from the floor near it, the open floor's main noise (README, Where the samples go).  Its
+    emission is still collected when a path passes it (tests/render/test_integrator.py)."""
+    import drjit as dr
+    import mitsuba as mi
+    from render_helpers import tube_scene
+
+    from pipeline.presets import get_preset
+    from pipeline.render.scene import build_scene, studio_layout
+
+    stage = tube_scene()
+    preset = get_preset("ci").override(width=64, height=36)
+    scene, camera = build_scene(stage, preset, {})
+    key = studio_layout(stage, camera, preset.width, preset.height)["key"]
+    lights = [s for s in scene.shapes() if s.is_emitter()]
+    assert len(lights) == 1
+    p, t = np.asarray(key["position"], float), np.asarray(key["target"], float)
+    for origin in (t, p + (p - t)):  # from the subject (front) and from behind the box
+        d = (p - origin) / np.linalg.norm(p - origin)
+        si = scene.ray_intersect(mi.Ray3f(mi.Point3f(*map(float, origin)), mi.Vector3f(*map(float, d))))
+        assert bool(dr.all(si.is_valid() & si.shape.is_emitter())), origin  # the ray meets the box
+        assert float(dr.mean(si.bsdf().eval_null_transmission(si))[0]) == 1.0  # and passes it
