@@ -5,10 +5,12 @@
 
 For each figure step and size: the scene is dumped once (bench/peer/dump.py: the project's meshes,
 materials, camera and studio), each renderer makes its own converged reference (1024 spp + OIDN,
-cached under figures/.bench-cache/peer/), then at each spp both render it as a whole process
-(imports, scene, compiles, render, OIDN: bench/peer/project_render.py with .venv, and
+cached under figures/.bench-cache/peer/ by the dumped scene and that renderer's code), then at each spp
+both render it as a whole process (imports, scene, compiles, render, OIDN: bench/peer/project_render.py
+with .venv, and
 bench/peer/cycles_render.py with .venv-peer's `bpy`), interleaved, `--repeats` times.  Each image is
-scored by mean FLIP (LDR, after the sRGB curve) against its own renderer's reference.
+scored by mean FLIP (LDR, after the sRGB curve) against its own renderer's reference.  --raw also
+scores each renderer's image before denoising.
 
 "Time to clean" is the fastest whole-process wall time among the spp whose FLIP is <= 0.02 (the deck's bar
 for a clean slide; not simply the fewest such spp: a power-of-two count can render faster than a smaller
@@ -19,6 +21,7 @@ printed: seconds taken on a loaded machine are upper bounds, FLIP does not depen
 from __future__ import annotations
 
 import argparse
+import hashlib
 import os
 import re
 import subprocess
@@ -50,13 +53,29 @@ def run(cmd: list[str]) -> tuple[float, str]:
     return wall, lines[-1] if lines else ""
 
 
-def render(who: str, fig: str, step: int, W: int, H: int, spp: int, npz: Path, out: Path, threads: int):
+def render(who: str, fig: str, step: int, W: int, H: int, spp: int, npz: Path, out: Path, threads: int,
+           denoise: bool = True):
+    dn = "dn" if denoise else "raw"
     if who == "project":
-        cmd = [str(PROJECT_PY), str(PEER / "project_render.py"), fig, str(step), str(W), str(H), str(spp), "dn",
+        cmd = [str(PROJECT_PY), str(PEER / "project_render.py"), fig, str(step), str(W), str(H), str(spp), dn,
                str(out)]
     else:
-        cmd = [str(PEER_PY), str(PEER / "cycles_render.py"), str(npz), str(spp), "dn", str(out), str(threads)]
+        cmd = [str(PEER_PY), str(PEER / "cycles_render.py"), str(npz), str(spp), dn, str(out), str(threads)]
     return run(cmd)
+
+
+def reference_key(who: str, npz: Path) -> str:
+    """What a renderer's reference depends on: the dumped scene's arrays, and the renderer's own code (the
+    project's render sources, which also hold what the dump does not: its studio's Mitsuba details; or
+    cycles_render.py).  A change to either makes a new reference instead of scoring against a stale one."""
+    from pipeline.cache import RENDER_SOURCES, code_digest, combine
+
+    with np.load(npz) as d:  # the arrays, not the file: np.savez stamps the zip with the time
+        arrays = combine(*(f"{k}:{d[k].dtype}:{d[k].shape}:{hashlib.sha256(d[k].tobytes()).hexdigest()}"
+                           for k in sorted(d.files)))
+    code = (code_digest(RENDER_SOURCES) if who == "project"
+            else hashlib.sha256((PEER / "cycles_render.py").read_bytes()).hexdigest())
+    return combine(arrays, code)[:12]
 
 
 def main(argv=None) -> int:
@@ -69,6 +88,9 @@ def main(argv=None) -> int:
     p.add_argument("--repeats", type=int, default=2, help="runs per renderer and spp, interleaved (default 2)")
     p.add_argument("--threads", type=int, default=os.cpu_count() or 2, help="Cycles threads (Dr.Jit uses all cores)")
     p.add_argument("--fresh", action="store_true", help="re-render the cached references")
+    p.add_argument("--raw", action="store_true",
+                   help="also score each renderer's image before denoising (one untimed run per spp): whether a "
+                        "gap in FLIP is in the samples or in what OIDN makes of them")
     p.add_argument("--refs-only", action="store_true",
                    help="only make the missing references (the long part: run it ahead, untimed) and stop")
     args = p.parse_args(argv)
@@ -102,7 +124,7 @@ def main(argv=None) -> int:
             run([str(PROJECT_PY), str(PEER / "dump.py"), fig, str(step), str(W), str(H), str(npz)])
             refs = {}
             for who in ("project", "cycles"):
-                ref = cache / f"{tag}-{who}-ref{args.ref_spp}.npy"
+                ref = cache / f"{tag}-{who}-ref{args.ref_spp}-{reference_key(who, npz)}.npy"
                 if args.fresh or not ref.is_file():
                     wall, _ = render(who, fig, step, W, H, args.ref_spp, npz, ref, args.threads)
                     print(f"{item} {W}x{H}: {who} reference in {wall:.0f} s", flush=True)
@@ -110,7 +132,8 @@ def main(argv=None) -> int:
             if args.refs_only:
                 continue
             print(f"\n{item} at {W}x{H}")
-            print(f"{'spp':>5s} | {'project wall s':>15s} {'FLIP':>7s} | {'Cycles wall s':>14s} {'FLIP':>7s}")
+            print(f"{'spp':>5s} | {'project wall s':>15s} {'FLIP':>7s} | {'Cycles wall s':>14s} {'FLIP':>7s}"
+                  + (f" | {'raw FLIP: project':>17s} {'Cycles':>7s}" if args.raw else ""))
             rows = {}
             for spp in spps:
                 walls = {"project": [], "cycles": []}
@@ -122,8 +145,16 @@ def main(argv=None) -> int:
                 flips = {who: flip_linear(refs[who], np.load(cache / f"{tag}-{who}-{spp}.npy")) for who in walls}
                 rows[spp] = {who: (min(walls[who]), max(walls[who]), flips[who]) for who in walls}
                 pr, cy = rows[spp]["project"], rows[spp]["cycles"]
-                print(f"{spp:5d} | {pr[0]:6.1f}–{pr[1]:<6.1f}  {pr[2]:7.4f} | {cy[0]:6.1f}–{cy[1]:<6.1f} {cy[2]:7.4f}",
-                      flush=True)
+                raw = ""
+                if args.raw:
+                    raws = {}
+                    for who in ("project", "cycles"):
+                        out = cache / f"{tag}-{who}-{spp}-raw.npy"
+                        render(who, fig, step, W, H, spp, npz, out, args.threads, denoise=False)
+                        raws[who] = flip_linear(refs[who], np.load(out))
+                    raw = f" | {raws['project']:17.4f} {raws['cycles']:7.4f}"
+                print(f"{spp:5d} | {pr[0]:6.1f}–{pr[1]:<6.1f}  {pr[2]:7.4f} | {cy[0]:6.1f}–{cy[1]:<6.1f} {cy[2]:7.4f}"
+                      + raw, flush=True)
             clean = {}
             for who in ("project", "cycles"):
                 ok = [(r[who][0], spp) for spp, r in sorted(rows.items()) if r[who][2] <= CLEAN]
