@@ -11,7 +11,8 @@ Why not the stock integrators (docs/design.md §5):
 What `seethrough` does differently, at each hit of a mask wall with null transmission τ = 1 − opacity:
 
 * **Pass.** With probability τ the path passes straight through, with weight 1. This is not a path
-  vertex: no light sample is taken, and it does not count towards `max_depth`. At most `max_walls`
+  vertex: no light sample is taken, and it does not count towards `max_depth`; what the surface emits
+  is still collected (the studio's key light is a null-BSDF rectangle, τ = 1, that hides no sky). At most `max_walls`
   crossings are allowed per path, 16 by default.  The passes run in a small loop of their own
   (``pass_loop``, default true), so the surface body runs once a vertex and not once a wall; a pass
   draws the sample dimensions a surface iteration would, and the image is bit for bit the same as
@@ -174,7 +175,6 @@ def register() -> None:
                         passing &= si.is_valid() & (walls < self.max_walls) & (sampler.next_1d(passing) < tau)
                 surface = active & ~passing
                 scale = dr.rcp(dr.maximum(1.0 - tau, 1e-6))  # surface event: the nested BSDF
-
 
                 go = surface & (depth + 1 < self.max_depth) & si.is_valid()
 
