@@ -7,10 +7,9 @@ For each figure step and size: the scene is dumped once (bench/peer/dump.py: the
 materials, camera and studio), each renderer makes its own converged reference (1024 spp + OIDN,
 cached under figures/.bench-cache/peer/ by the dumped scene and that renderer's code), then at each spp
 both render it as a whole process (imports, scene, compiles, render, OIDN: bench/peer/project_render.py
-with .venv, and
-bench/peer/cycles_render.py with .venv-peer's `bpy`), interleaved, `--repeats` times.  Each image is
-scored by mean FLIP (LDR, after the sRGB curve) against its own renderer's reference.  --raw also
-scores each renderer's image before denoising.
+with .venv, and bench/peer/cycles_render.py with .venv-peer's `bpy`), interleaved, `--repeats` times.
+Each image is scored by mean FLIP (LDR, after the sRGB curve) against its own renderer's reference.
+--raw also scores each renderer's image before denoising.
 
 "Time to clean" is the fastest whole-process wall time among the spp whose FLIP is <= 0.02 (the deck's bar
 for a clean slide; not simply the fewest such spp: a power-of-two count can render faster than a smaller

@@ -8,7 +8,8 @@ bounding sphere (centre c, radius r) so every figure is lit alike at any scale:
 * key: a large square soft box (side 1.6 r at 5 r from c), up 50 degrees, in front-left of the
   subject as seen by the camera, aimed at c.  Its irradiance at c is KEY_IRRADIANCE times the
   environment's, so soft, readable shadows fall back-right.  If it would show in the frame it
-  is moved away and grown in proportion (same solid angle, same light on the subject).
+  is moved away and grown in proportion (same solid angle, same light on the subject).  It hides
+  nothing: a null BSDF lets rays through to the sky behind it (docs/design.md §5).
 * environment: a uniform, light-grey `constant` emitter: the visible background and a soft
   fill from every direction (the "white cyclorama" look).
 * floor (stage.floor): a matte disc just under the scene's lowest point, 60 r wide.  Its
